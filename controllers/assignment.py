@@ -1,0 +1,134 @@
+"""Dynamic assignment of the evaders to control (Eqs. 11-13, Algorithm 1).
+
+Each control period: the convex hull of the herd (Eq. 11, Quickhull via
+:class:`scipy.spatial.ConvexHull`), KMeans with ``p = min(|C|, n)`` clusters
+over the hull vertices C (Eq. 12, :class:`sklearn.cluster.KMeans`), each
+vertex in its nearest centre's cluster, and per cluster the vertex furthest
+from its centre (Eq. 13).  Those p evaders are the ones Implicit Control
+steers directly.
+
+Degenerate herds are handled without error: fewer than three evaders,
+collinear evaders (the hull is the two extreme points) and coincident
+evaders (a single point).
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import ConvexHull, QhullError
+
+__all__ = ["Assignment", "DynamicAssignment", "convex_hull_vertices", "furthest_per_cluster"]
+
+
+@dataclass(frozen=True)
+class Assignment:
+    """The result of one dynamic assignment.
+
+    Attributes
+    ----------
+    hull : ndarray of int, shape (h,)
+        Evader indices of the convex-hull vertices C, counter-clockwise.
+    labels : ndarray of int, shape (h,)
+        Cluster of each hull vertex, in 0..p-1.
+    centres : ndarray, shape (p, 2)
+        KMeans centres mu_k [m].
+    controlled : ndarray of int, shape (p,)
+        The controlled evaders e_k, one per cluster (Eq. 13).
+    """
+
+    hull: np.ndarray
+    labels: np.ndarray
+    centres: np.ndarray
+    controlled: np.ndarray
+
+
+def convex_hull_vertices(x: np.ndarray) -> np.ndarray:
+    """Indices of the convex-hull vertices of the points ``x`` (Eq. 11).
+
+    Counter-clockwise for a proper hull; for collinear points the two
+    extremes; for coincident points (or a single one) just one index.
+    """
+    m = len(x)
+    if m >= 3:
+        try:
+            return np.asarray(ConvexHull(x).vertices, dtype=np.intp)
+        except (QhullError, ValueError):
+            pass
+    if m == 1:
+        return np.zeros(1, dtype=np.intp)
+    centred = x - x.mean(axis=0)
+    if not np.any(np.abs(centred) > 0):
+        return np.zeros(1, dtype=np.intp)
+    # collinear (or two points): the extremes along the principal direction
+    _, _, vt = np.linalg.svd(centred, full_matrices=False)
+    s = centred @ vt[0]
+    lo, hi = int(np.argmin(s)), int(np.argmax(s))
+    return np.array([lo, hi] if lo != hi else [lo], dtype=np.intp)
+
+
+def furthest_per_cluster(points: np.ndarray, labels: np.ndarray,
+                         centres: np.ndarray) -> np.ndarray:
+    """For each cluster k, the row of ``points`` furthest from its centre (Eq. 13).
+
+    Returns
+    -------
+    ndarray of int, shape (number of non-empty clusters,)
+        Rows into ``points``, ordered by cluster label.
+    """
+    dist = np.linalg.norm(points - centres[labels], axis=1)
+    order = np.lexsort((-dist, labels))
+    first = np.ones(len(order), dtype=bool)
+    first[1:] = labels[order][1:] != labels[order][:-1]
+    return order[first]
+
+
+class DynamicAssignment:
+    """Algorithm 1's convex hull + KMeans + furthest-vertex selection.
+
+    Parameters
+    ----------
+    n_herders : int
+        n, the number of herders (upper bound on the clusters p).
+    n_init : int
+        KMeans restarts (scikit-learn ``n_init``).
+    """
+
+    def __init__(self, n_herders: int, n_init: int = 1) -> None:
+        self.n_herders = n_herders
+        self.n_init = n_init
+
+    def assign(self, x: np.ndarray, rng: np.random.Generator) -> Assignment:
+        """Assign the evaders to control for the herd positions ``x`` (m, 2).
+
+        ``rng`` seeds KMeans (one integer drawn per call), so a run's seed
+        fixes every assignment.
+        """
+        hull = convex_hull_vertices(x)
+        pts = x[hull]
+        p = min(len(hull), self.n_herders)
+        seed = int(rng.integers(2**31 - 1))
+        if p == len(hull):
+            labels = np.arange(p)
+            centres = pts.copy()
+        else:
+            labels, centres = _kmeans(pts, p, self.n_init, seed)
+        rows = furthest_per_cluster(pts, labels, centres)
+        return Assignment(hull=hull, labels=labels.astype(np.intp), centres=centres,
+                          controlled=hull[rows])
+
+
+def _kmeans(pts: np.ndarray, k: int, n_init: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    from sklearn.cluster import KMeans
+    from sklearn.exceptions import ConvergenceWarning
+
+    with warnings.catch_warnings():
+        # coincident hull vertices can leave fewer distinct points than k
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        km = KMeans(n_clusters=k, n_init=n_init, random_state=seed).fit(pts)
+    centres = np.asarray(km.cluster_centers_, dtype=float)
+    # each hull vertex in its nearest centre's cluster (Algorithm 1, NOTES §3)
+    d2 = ((pts[:, None, :] - centres[None, :, :]) ** 2).sum(axis=2)
+    return np.argmin(d2, axis=1), centres

@@ -1,0 +1,51 @@
+"""Algorithm 1: dynamic assignment followed by Implicit Control, each period."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from physherd.evaders import Herd
+from physherd.observation import Command, Observation
+from physherd.scenario import ControllerSpec
+
+from .assignment import DynamicAssignment
+from .implicit import ImplicitController
+
+__all__ = ["HerdingController"]
+
+
+class HerdingController:
+    """The paper's herding controller (Algorithm 1).
+
+    Parameters
+    ----------
+    spec : ControllerSpec
+        Gains, damping, controller model and KMeans restarts.
+    n_herders : int
+        Number of herders n.
+    v_max : float
+        Herder speed limit [m/s].
+
+    Attributes
+    ----------
+    assignment : DynamicAssignment
+        Lines 2-10 of Algorithm 1.
+    implicit : ImplicitController
+        Line 11 of Algorithm 1.
+    """
+
+    def __init__(self, spec: ControllerSpec, n_herders: int, v_max: float) -> None:
+        self.spec = spec
+        self.n_herders = n_herders
+        self.v_max = v_max
+        self.assignment = DynamicAssignment(n_herders, spec.kmeans_n_init)
+        self.implicit = ImplicitController(spec.F, spec.H, spec.damping, v_max,
+                                           spec.model, spec.feedforward)
+
+    def act(self, herd: Herd, obs: Observation, rng: np.random.Generator) -> Command:
+        """One period of Algorithm 1: assign, then compute the herders' velocities."""
+        a = self.assignment.assign(obs.evaders, rng)
+        v = self.implicit.velocity(herd, obs.evaders, obs.herders, a.controlled,
+                                   obs.reference, obs.reference_velocity,
+                                   obs.reference_acceleration)
+        return Command(velocity=v, assignment=a)

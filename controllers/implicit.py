@@ -1,0 +1,171 @@
+"""Implicit Control of input-nonaffine herds (Eqs. 6-10; NOTES §3).
+
+For the p controlled evaders E with stacked positions x_E (2p) and the
+herders' positions u (2n):
+
+* ``h = f_E(x, u) + F (x_E - x*) - xdot*`` (Eq. 6 with f*(x) = -F (x - x*),
+  Eq. 10),
+* the desired evolution ``h* = -H h`` (Eqs. 7, 10),
+* ``udot = J_u^T (J_u J_u^T + lambda I)^-1 (h* - J_x f)`` (Eq. 8, with the
+  pseudoinverse replaced by damped least squares as in the authors' code),
+  where ``J_x = df_E/dx_E + F`` and ``J_u = df_E/du`` are analytic,
+* each herder's velocity saturated at v_max (norm clamp).
+
+Two models of f_E are offered: ``reduced`` (the authors': herder repulsion
+plus repulsion among the controlled evaders only) and ``full`` (the controlled
+evaders' real dynamics: repulsion from every evader, with the motion of the
+uncontrolled evaders entering dh/dt through their velocities).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from physherd.evaders import Herd, interaction_jacobian
+
+__all__ = ["ImplicitController", "saturate", "implicit_jacobians"]
+
+
+def saturate(v: np.ndarray, v_max: float) -> np.ndarray:
+    """Clamp the norm of each row of ``v`` to ``v_max``, keeping its direction."""
+    speed = np.sqrt(np.einsum("ij,ij->i", v, v))
+    scale = np.minimum(1.0, v_max / np.maximum(speed, 1e-300))
+    return v * scale[:, None]
+
+
+def _blocks(b: np.ndarray) -> np.ndarray:
+    """(p, q, 2, 2) blocks -> (2p, 2q) matrix."""
+    p, q = b.shape[:2]
+    return b.transpose(0, 2, 1, 3).reshape(2 * p, 2 * q)
+
+
+def implicit_jacobians(herd: Herd, x: np.ndarray, u: np.ndarray, controlled: np.ndarray,
+                       model: str = "reduced"
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """f_E and its Jacobians for the controlled evaders (Eq. 9).
+
+    Parameters
+    ----------
+    herd : Herd
+        The herd's models and parameters.
+    x : ndarray, shape (m, 2)
+        All evader positions [m].
+    u : ndarray, shape (n, 2)
+        Herder positions [m].
+    controlled : ndarray of int, shape (p,)
+        The controlled evaders E.
+    model : {"reduced", "full"}
+        Which f_E the controller uses (module docstring).
+
+    Returns
+    -------
+    f_e : ndarray, shape (2p,)
+        Model velocity of the controlled evaders.
+    dfdx : ndarray, shape (2p, 2p)
+        ``df_E / dx_E``.
+    dfdu : ndarray, shape (2p, 2n)
+        ``df_E / du`` (= J_u).
+    drift : ndarray, shape (2p,)
+        ``sum_{k not in E} df_E/dx_k f_k``: the effect of the uncontrolled
+        evaders' motion (zero for the reduced model).
+    """
+    e = np.asarray(controlled)
+    p = len(e)
+    xe = x[e]
+    fh, g = herd.herder_gradient(xe, u, e)
+    if model == "reduced":
+        sources, self_index = xe, np.arange(p)
+    else:
+        sources, self_index = x, e
+    fe, self_block, cross = interaction_jacobian(xe, herd.gain[e], sources, self_index,
+                                                 herd.min_distance)
+    f = fh + fe
+    dfdx_blocks = cross[:, self_index] if model == "full" else cross
+    dfdx_blocks = dfdx_blocks.copy()
+    dfdx_blocks[np.arange(p), np.arange(p)] += self_block + g.sum(axis=1)
+    dfdx = _blocks(dfdx_blocks)
+    dfdu = _blocks(-g)
+    drift = np.zeros(2 * p)
+    if model == "full":
+        others = np.ones(len(x), dtype=bool)
+        others[e] = False
+        if np.any(others):
+            f_all = herd.velocity(x, u)
+            drift = np.einsum("pkab,kb->pa", cross[:, others], f_all[others]).reshape(-1)
+    return f.reshape(-1), dfdx, dfdu, drift
+
+
+class ImplicitController:
+    """Implicit Control with damped least squares (Eqs. 6-10).
+
+    Parameters
+    ----------
+    F : float
+        Gain of f*(x) = -F (x - x*), 1/s (the paper: 0.25).
+    H : float
+        Gain of h* = -H h, 1/s (the paper: 50).
+    damping : float
+        lambda of ``(J_u J_u^T + lambda I)^-1`` (the authors': 1e-3).
+    v_max : float
+        Herder speed limit [m/s].
+    model : {"reduced", "full"}
+        The controller's model of the controlled evaders.
+    feedforward : bool
+        Include the reference's explicit time derivative ``F xdot* + xddot*``
+        in the desired dh/dt (the authors' code does not).
+
+    Attributes
+    ----------
+    h_ : ndarray, shape (2p,)
+        h of the last call (Eq. 6), for diagnostics.
+    """
+
+    def __init__(self, F: float = 0.25, H: float = 50.0, damping: float = 1e-3,
+                 v_max: float = 4.0, model: str = "reduced", feedforward: bool = False) -> None:
+        self.F = F
+        self.H = H
+        self.damping = damping
+        self.v_max = v_max
+        self.model = model
+        self.feedforward = feedforward
+
+    def velocity(self, herd: Herd, x: np.ndarray, u: np.ndarray, controlled: np.ndarray,
+                 reference: np.ndarray, reference_velocity: np.ndarray,
+                 reference_acceleration: np.ndarray | None = None) -> np.ndarray:
+        """Herder velocity command udot (Eq. 8), saturated at v_max.
+
+        Parameters
+        ----------
+        herd : Herd
+            The herd model.
+        x : ndarray, shape (m, 2)
+            Evader positions [m].
+        u : ndarray, shape (n, 2)
+            Herder positions [m].
+        controlled : ndarray of int, shape (p,)
+            The evaders chosen by the dynamic assignment.
+        reference, reference_velocity, reference_acceleration : ndarray, shape (2,)
+            x*, xdot* and xddot* at this instant.
+
+        Returns
+        -------
+        ndarray, shape (n, 2)
+            Herder velocities [m/s].
+        """
+        e = np.asarray(controlled)
+        p = len(e)
+        if p == 0:
+            return np.zeros_like(u)
+        f, dfdx, ju, drift = implicit_jacobians(herd, x, u, e, self.model)
+        xe = x[e].reshape(-1)
+        h = f + self.F * (xe - np.tile(reference, p)) - np.tile(reference_velocity, p)
+        jx = dfdx + self.F * np.eye(2 * p)
+        rhs = -self.H * h - jx @ f - drift
+        if self.feedforward:
+            acc = np.zeros(2) if reference_acceleration is None else reference_acceleration
+            rhs += np.tile(self.F * reference_velocity + acc, p)
+        gram = ju @ ju.T
+        gram[np.diag_indices_from(gram)] += self.damping
+        udot = ju.T @ np.linalg.solve(gram, rhs)
+        self.h_ = h
+        return saturate(udot.reshape(-1, 2), self.v_max)

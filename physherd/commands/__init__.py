@@ -1,0 +1,1 @@
+"""Subcommands of the ``physherd`` command line, one module each."""

@@ -1,0 +1,140 @@
+"""``physherd run``: simulate one scenario and write its results."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from ..errors import ConfigError
+from ..progress import ProgressBar
+from ..scenario import BACKENDS, HERD_MODELS, Scenario, load_scenario
+
+__all__ = ["register", "scenario_from_args", "add_scenario_arguments"]
+
+
+def add_scenario_arguments(p: argparse.ArgumentParser) -> None:
+    """The flags that build a scenario (shared by run, bench and sweep-like commands)."""
+    p.add_argument("--scenario", metavar="FILE.toml", help="start from this scenario file")
+    p.add_argument("--model", choices=HERD_MODELS, help="evader model (default inverse)")
+    p.add_argument("--evaders", type=int, metavar="M", help="number of evaders (default 50)")
+    p.add_argument("--herders", type=int, metavar="N", help="number of herders (default 4)")
+    p.add_argument("--seed", type=int, metavar="S", help="random seed (default 0)")
+    p.add_argument("--backend", choices=BACKENDS, help="world to simulate in")
+    p.add_argument("--duration", type=float, metavar="SECONDS", help="simulated time (default 400)")
+    p.add_argument("--dt", type=float, metavar="SECONDS", help="control period T (default 0.04)")
+    p.add_argument("--controller-model", choices=("reduced", "full"),
+                   help="controller's model of the controlled evaders")
+    p.add_argument("--feedforward", action="store_true", default=None,
+                   help="add the reference's time derivative to dh/dt")
+    p.add_argument("--gain-F", type=float, metavar="F", help="gain F (default 0.25)")
+    p.add_argument("--gain-H", type=float, metavar="H", help="gain H (default 50)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override any scenario parameter, e.g. herd.std=5 (repeatable)")
+
+
+_FLAG_KEYS = {
+    "model": "herd.model", "evaders": "herd.count", "herders": "herders.count",
+    "seed": "seed", "backend": "backend", "duration": "duration", "dt": "dt",
+    "controller_model": "controller.model", "feedforward": "controller.feedforward",
+    "gain_F": "controller.F", "gain_H": "controller.H",
+}
+
+
+def _parse_value(text: str) -> Any:
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def scenario_from_args(args: argparse.Namespace) -> Scenario:
+    """The scenario the flags describe: file (or defaults), then flags, then --set."""
+    base = load_scenario(args.scenario) if args.scenario else Scenario()
+    overrides: dict[str, Any] = {}
+    for flag, key in _FLAG_KEYS.items():
+        value = getattr(args, flag, None)
+        if value is not None:
+            overrides[key] = value
+    for item in args.set:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise ConfigError(f"--set expects KEY=VALUE, got {item!r}")
+        overrides[key.strip()] = _parse_value(value.strip())
+    return base.replace(overrides) if overrides else base
+
+
+def default_out(s: Scenario) -> Path:
+    """``runs/<model>_m<M>_n<N>_seed<S>_<backend>``."""
+    return Path("runs") / f"{s.herd.model}_m{s.herd.count}_n{s.herders.count}_seed{s.seed}_{s.backend}"
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("run", help="simulate one herding run",
+                       description="Simulate one herding run and write DIR/metrics.json "
+                                   "and DIR/trajectory.npz.")
+    add_scenario_arguments(p)
+    p.add_argument("--out", metavar="DIR", help="results folder (default runs/<name>)")
+    p.add_argument("--record-every", type=int, default=1, metavar="K",
+                   help="keep every K-th control instant in trajectory.npz")
+    p.add_argument("--float32", action="store_true", help="store the trajectory as float32")
+    p.add_argument("--no-trajectory", action="store_true", help="write metrics.json only")
+    p.add_argument("--json", action="store_true", help="print metrics.json to stdout")
+    p.add_argument("--quiet", action="store_true", help="no summary, no progress bar")
+    p.set_defaults(func=cmd_run)
+
+
+def summary(metrics: dict[str, Any], s: Scenario, out: Path) -> str:
+    """The short human summary of a run."""
+    lines = [
+        f"{s.herd.model} herd, m={s.herd.count}, n={s.herders.count}, seed {s.seed}, "
+        f"{s.backend}: {metrics['steps']} steps ({metrics['steps'] * s.dt:g} s simulated) "
+        f"in {metrics['wall_seconds']:.1f} s",
+        f"  L_mu    = {metrics['L_mu']:.4g} m     ({metrics['L_mu_paper']:.3g} in the paper's 10 m units)",
+        f"  L_sigma = {metrics['L_sigma']:.4g} m^2   ({metrics['L_sigma_paper']:.3g} in (10 m)^2)",
+        f"  class   = {metrics['success']}, escaped {metrics['escaped']} "
+        f"(farther than {metrics['escape_radius']:g} m), window {metrics['window'][0]:g}-"
+        f"{metrics['window'][1]:g} s",
+        f"  max speed: herders {metrics['max_herder_speed']:.3f} m/s, "
+        f"evaders {metrics['max_evader_speed']:.3f} m/s",
+    ]
+    if not metrics.get("complete", True):
+        lines.append(f"  INCOMPLETE: {metrics.get('stop_reason', 'stopped early')}")
+    lines.append(f"  results in {out}/")
+    return "\n".join(lines)
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from controllers.gains import check_gains
+
+    from ..io import ensure_dir
+    from ..runner import run_to_folder, stop_on_signals
+
+    s = scenario_from_args(args)
+    if args.record_every < 1:
+        raise ConfigError(f"--record-every must be >= 1, got {args.record_every}")
+    check_gains(s.controller.F, s.controller.H)
+    out = ensure_dir(args.out or default_out(s))
+    bar = ProgressBar(s.steps, label="physherd run", enabled=None if not args.quiet else False)
+
+    def on_step(k: int, obs: Any, cmd: Any) -> None:
+        if k % 25 == 0 or k == s.steps:
+            bar.update(k, f"t={obs.t:6.1f} s")
+
+    with stop_on_signals() as should_stop:
+        result = run_to_folder(s, out, trajectory=not args.no_trajectory,
+                               record_every=args.record_every, float32=args.float32,
+                               on_step=on_step if bar.enabled else None,
+                               should_stop=should_stop)
+    bar.close()
+    if args.json:
+        print(json.dumps(result.metrics, indent=2))
+    elif not args.quiet:
+        print(summary(result.metrics, s, out))
+    if not result.complete:
+        print(f"physherd run: {result.error}; partial results saved in {out}", file=sys.stderr)
+        return 130 if result.error and result.error.startswith("stopped") else 1
+    return 0

@@ -1,0 +1,43 @@
+"""The Exponential evader model (Sebastián et al. 2022; NOTES §2).
+
+``f_j^h = c_j sum_i d_ij exp(-|d_ij|^2 / sigma_j^2)`` with ``c_j = theta_j``
+when some herder is closer than ``tau_j`` to evader j and ``c_j = beta_j
+theta_j`` otherwise: an evader calms down when no herder is near.  c_j is
+piecewise constant and is treated as constant in the gradient.
+"""
+
+from __future__ import annotations
+
+from typing import Mapping
+
+import numpy as np
+
+from .base import HerderRepulsion, outer
+
+__all__ = ["Exponential"]
+
+
+class Exponential(HerderRepulsion):
+    """Gaussian-weighted herder repulsion with an alertness distance tau."""
+
+    name = "exponential"
+    model_id = 1
+    parameters = ("theta", "sigma", "tau", "beta")
+
+    @staticmethod
+    def gain(r2: np.ndarray, p: Mapping[str, np.ndarray]) -> np.ndarray:
+        """c_j: theta_j if a herder is within tau_j, else beta_j theta_j; shape (k,)."""
+        alert = np.any(r2 < (p["tau"] ** 2)[:, None], axis=1)
+        return np.where(alert, p["theta"], p["beta"] * p["theta"])
+
+    def velocity(self, d: np.ndarray, r2: np.ndarray, p: Mapping[str, np.ndarray]) -> np.ndarray:
+        w = np.exp(-r2 / (p["sigma"] ** 2)[:, None])
+        return self.gain(r2, p)[:, None] * np.einsum("kn,knc->kc", w, d)
+
+    def gradient(self, d: np.ndarray, r2: np.ndarray, p: Mapping[str, np.ndarray],
+                 clamped: np.ndarray) -> np.ndarray:
+        # d/dd (d exp(-r^2/s^2)) = exp(-r^2/s^2) (I - 2 d d^T / s^2)
+        s2 = (p["sigma"] ** 2)[:, None, None, None]
+        w = np.where(clamped, 0.0, np.exp(-r2 / (p["sigma"] ** 2)[:, None]))
+        g = (np.eye(2) - 2.0 * outer(d) / s2) * w[..., None, None]
+        return self.gain(r2, p)[:, None, None, None] * g

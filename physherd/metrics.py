@@ -1,0 +1,124 @@
+"""Run metrics: Eq. 14's L_mu and L_sigma, Definition 1's colour, escapes, speeds.
+
+Over the window [t0, t1] (the paper's [160, 400] s; the same fractions of the
+run for other durations), with the herd centroid ``x_c = mean_j x_j``:
+
+* ``L_mu = || mean_t (x_c - x*) ||``,
+* ``L_sigma = || mean_t (1/m) sum_j (x_j - x_c)^2 ||`` (elementwise square,
+  a 2-vector, then the norm).
+
+The time averages are over the recorded samples in the window (T apart).
+Values are SI (m, m^2); the paper's units are m/10 and m^2/100
+(``L_mu_paper``, ``L_sigma_paper``).  Definition 1's colour, in paper units:
+red if L_mu > 0.6, else yellow if L_sigma > 1.0, else green — cut-offs that
+reproduce all 60 colours of the paper's Table 2.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .scenario import MetricsSpec
+
+__all__ = ["PAPER_LENGTH", "classify", "MetricsAccumulator", "herd_spread"]
+
+#: The paper's length unit in metres (NOTES §1).
+PAPER_LENGTH = 10.0
+
+
+def classify(L_mu_paper: float, L_sigma_paper: float, red_L_mu: float = 0.6,
+             yellow_L_sigma: float = 1.0) -> str:
+    """Definition 1's colour of a run from its metrics in paper units.
+
+    Returns
+    -------
+    {"green", "yellow", "red"}
+        ``"red"`` if L_mu > red_L_mu (the herd does not track x*), else
+        ``"yellow"`` if L_sigma > yellow_L_sigma (coalition lost), else
+        ``"green"``.  A non-finite metric is red.
+    """
+    if not np.isfinite(L_mu_paper) or L_mu_paper > red_L_mu:
+        return "red"
+    if not np.isfinite(L_sigma_paper) or L_sigma_paper > yellow_L_sigma:
+        return "yellow"
+    return "green"
+
+
+def herd_spread(x: np.ndarray) -> np.ndarray:
+    """``(1/m) sum_j (x_j - x_c)^2`` per axis, shape (2,) [m^2]."""
+    return np.mean((x - x.mean(axis=0)) ** 2, axis=0)
+
+
+class MetricsAccumulator:
+    """Streams Eq. 14 over a run, one sample at a time (no trajectory needed).
+
+    Parameters
+    ----------
+    spec : MetricsSpec
+        Escape radius and colour cut-offs.
+    window : (float, float)
+        Averaging window [s].
+    """
+
+    def __init__(self, spec: MetricsSpec, window: tuple[float, float]) -> None:
+        self.spec = spec
+        self.window = window
+        self._mu = np.zeros(2)
+        self._sigma = np.zeros(2)
+        self._count = 0
+        self.max_evader_speed = 0.0
+        self.max_herder_speed = 0.0
+        self._last_x: np.ndarray | None = None
+        self._last_t = 0.0
+
+    def update(self, t: float, x: np.ndarray, reference: np.ndarray,
+               evader_velocity: np.ndarray, herder_velocity: np.ndarray) -> None:
+        """Add the sample at time ``t``: positions ``x`` (m, 2), x*(t), velocities."""
+        t0, t1 = self.window
+        if t0 - 1e-9 <= t <= t1 + 1e-9:
+            c = x.mean(axis=0)
+            self._mu += c - reference
+            self._sigma += np.mean((x - c) ** 2, axis=0)
+            self._count += 1
+        self.max_evader_speed = max(self.max_evader_speed, _max_norm(evader_velocity))
+        self.max_herder_speed = max(self.max_herder_speed, _max_norm(herder_velocity))
+        self._last_x = x
+        self._last_t = t
+
+    def result(self) -> dict[str, Any]:
+        """The metrics so far, as a JSON-ready dict (SI and paper units)."""
+        if self._count:
+            L_mu = float(np.linalg.norm(self._mu / self._count))
+            L_sigma = float(np.linalg.norm(self._sigma / self._count))
+        else:
+            L_mu = L_sigma = float("nan")
+        escaped = 0
+        if self._last_x is not None:
+            x = self._last_x
+            r = np.linalg.norm(x - x.mean(axis=0), axis=1)
+            escaped = int(np.count_nonzero(r > self.spec.escape_radius))
+        L_mu_p = L_mu / PAPER_LENGTH
+        L_sigma_p = L_sigma / PAPER_LENGTH**2
+        return {
+            "L_mu": L_mu,
+            "L_sigma": L_sigma,
+            "L_mu_paper": L_mu_p,
+            "L_sigma_paper": L_sigma_p,
+            "success": classify(L_mu_p, L_sigma_p, self.spec.red_L_mu, self.spec.yellow_L_sigma),
+            "escaped": escaped,
+            "escape_radius": self.spec.escape_radius,
+            "max_herder_speed": self.max_herder_speed,
+            "max_evader_speed": self.max_evader_speed,
+            "window": list(self.window),
+            "window_samples": self._count,
+            "units": {"L_mu": "m", "L_sigma": "m^2", "L_mu_paper": "10 m",
+                      "L_sigma_paper": "(10 m)^2", "speeds": "m/s", "window": "s"},
+        }
+
+
+def _max_norm(v: np.ndarray) -> float:
+    if v.size == 0:
+        return 0.0
+    return float(np.sqrt(np.max(np.einsum("ij,ij->i", v, v))))

@@ -1,0 +1,128 @@
+"""Recording a run: the trajectory arrays behind ``trajectory.npz``.
+
+The recorder keeps every ``record_every``-th control instant (always the
+first and the last), optionally as float32.  What it stores, per recorded
+sample k:
+
+========================  ==============  ==========================================
+key                       shape           meaning
+========================  ==============  ==========================================
+``t``                     [K]             time [s]
+``evaders``               [K, m, 2]       evader positions [m]
+``herders``               [K, n, 2]       herder positions [m]
+``herder_velocity``       [K, n, 2]       herder velocity over the next period [m/s]
+``reference``             [K, 2]          x*(t) [m]
+``reference_velocity``    [K, 2]          xdot*(t) [m/s]
+``controlled``            [K, n]          controlled evaders, padded with -1
+``centres``               [K, n, 2]       KMeans centres [m], padded with NaN
+``hull_offsets``          [K + 1]         sample k's hull is rows offsets[k]:offsets[k+1]
+``hull_vertices``         [H]             evader index of each hull vertex (CCW)
+``hull_labels``           [H]             cluster of each hull vertex
+``evader_models``         [m]             0 = Inverse, 1 = Exponential
+========================  ==============  ==========================================
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+import numpy as np
+
+from .observation import Command, Observation
+
+__all__ = ["Recorder", "TRAJECTORY_KEYS"]
+
+TRAJECTORY_KEYS = ("t", "evaders", "herders", "herder_velocity", "reference",
+                   "reference_velocity", "controlled", "centres", "hull_offsets",
+                   "hull_vertices", "hull_labels", "evader_models")
+
+
+class Recorder:
+    """Collects a run's samples into preallocated arrays.
+
+    Parameters
+    ----------
+    steps : int
+        Control periods in the run (the run has ``steps + 1`` instants).
+    n_evaders, n_herders : int
+        m and n.
+    evader_models : ndarray of int, shape (m,)
+        Model id of each evader.
+    record_every : int
+        Keep every k-th instant (the last one always).
+    dtype : numpy dtype
+        Storage type of positions and velocities (float64 or float32).
+    """
+
+    def __init__(self, steps: int, n_evaders: int, n_herders: int,
+                 evader_models: np.ndarray, record_every: int = 1,
+                 dtype: Any = np.float64) -> None:
+        self.record_every = max(1, int(record_every))
+        k = steps // self.record_every + 1 + (1 if steps % self.record_every else 0)
+        self.capacity = k
+        self.steps = steps
+        n = n_herders
+        self.t = np.zeros(k)
+        self.evaders = np.zeros((k, n_evaders, 2), dtype=dtype)
+        self.herders = np.zeros((k, n, 2), dtype=dtype)
+        self.herder_velocity = np.zeros((k, n, 2), dtype=dtype)
+        self.reference = np.zeros((k, 2))
+        self.reference_velocity = np.zeros((k, 2))
+        self.controlled = np.full((k, n), -1, dtype=np.int32)
+        self.centres = np.full((k, n, 2), np.nan)
+        self.evader_models = np.asarray(evader_models, dtype=np.int8)
+        self._hull: list[np.ndarray] = []
+        self._labels: list[np.ndarray] = []
+        self.size = 0
+
+    def wants(self, step: int) -> bool:
+        """Whether the instant after ``step`` periods is recorded."""
+        return step % self.record_every == 0 or step == self.steps
+
+    def record(self, obs: Observation, cmd: Command, herder_velocity: np.ndarray) -> None:
+        """Store one instant: what was observed, the assignment, the velocity applied."""
+        k = self.size
+        self.t[k] = obs.t
+        self.evaders[k] = obs.evaders
+        self.herders[k] = obs.herders
+        self.herder_velocity[k] = herder_velocity
+        self.reference[k] = obs.reference
+        self.reference_velocity[k] = obs.reference_velocity
+        a = cmd.assignment
+        p = len(a.controlled)
+        self.controlled[k, :p] = a.controlled
+        self.centres[k, :len(a.centres)] = a.centres
+        self._hull.append(a.hull.astype(np.int32))
+        self._labels.append(a.labels.astype(np.int32))
+        self.size = k + 1
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The recorded samples as a dict of arrays (the ``trajectory.npz`` keys)."""
+        k = self.size
+        lengths = np.array([len(h) for h in self._hull], dtype=np.int64)
+        offsets = np.zeros(k + 1, dtype=np.int64)
+        np.cumsum(lengths, out=offsets[1:])
+        empty = np.zeros(0, dtype=np.int32)
+        return {
+            "t": self.t[:k],
+            "evaders": self.evaders[:k],
+            "herders": self.herders[:k],
+            "herder_velocity": self.herder_velocity[:k],
+            "reference": self.reference[:k],
+            "reference_velocity": self.reference_velocity[:k],
+            "controlled": self.controlled[:k],
+            "centres": self.centres[:k],
+            "hull_offsets": offsets,
+            "hull_vertices": np.concatenate(self._hull) if self._hull else empty,
+            "hull_labels": np.concatenate(self._labels) if self._labels else empty,
+            "evader_models": self.evader_models,
+        }
+
+    def npz_payload(self, scenario_dict: dict[str, Any], complete: bool) -> dict[str, np.ndarray]:
+        """:meth:`arrays` plus run facts: the scenario (JSON), completeness, sampling."""
+        data = self.arrays()
+        data["scenario"] = np.array(json.dumps(scenario_dict))
+        data["complete"] = np.array(bool(complete))
+        data["record_every"] = np.array(self.record_every)
+        return data

@@ -1,0 +1,460 @@
+"""Scenario: every parameter of a herding run, in SI units.
+
+The defaults are the paper's experiment (Sec. 5 of Sebastián, Montijano and
+Sagüés, ROBOT 2022) converted from its 10 m length unit to metres, as listed
+in the reference-code notes: evaders ~ N([20, 0] m, (10 m)^2 I), herders evenly
+on a 70 m circle around [20, 0] m, v_max = 4 m/s, T = 40 ms, 400 s, the
+reference x* = [-35, -35] m until 160 s and then
+xdot* = [nu, omega A cos(omega t)].
+
+A scenario is an immutable tree of dataclasses.  It is validated when it is
+built, so a bad value raises :class:`~physherd.errors.ConfigError` before any
+work starts.  Scenarios load from TOML (:func:`load_scenario`) and take dotted
+overrides (:meth:`Scenario.replace`), e.g. ``{"herd.count": 300}``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+import tomllib
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any, Mapping
+
+from .errors import ConfigError
+
+__all__ = [
+    "HERD_MODELS",
+    "BACKENDS",
+    "HerdSpec",
+    "HerderSpec",
+    "ReferenceSpec",
+    "ControllerSpec",
+    "MetricsSpec",
+    "Scenario",
+    "load_scenario",
+]
+
+HERD_MODELS = ("inverse", "exponential", "mix")
+BACKENDS = ("kinematic",)
+CONTROLLER_MODELS = ("reduced", "full")
+
+
+def _finite(name: str, value: Any, *, positive: bool = False, nonneg: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"{name} must be a number, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise ConfigError(f"{name} must be finite, got {value!r}")
+    if positive and v <= 0:
+        raise ConfigError(f"{name} must be > 0, got {value!r}")
+    if nonneg and v < 0:
+        raise ConfigError(f"{name} must be >= 0, got {value!r}")
+    return v
+
+
+def _integer(name: str, value: Any, *, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        if isinstance(value, float) and value.is_integer():
+            value = int(value)
+        else:
+            raise ConfigError(f"{name} must be a whole number, got {value!r}")
+    if value < minimum:
+        raise ConfigError(f"{name} must be >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def _point(name: str, value: Any) -> tuple[float, float]:
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or len(value) != 2:
+        raise ConfigError(f"{name} must be a pair [x, y] of numbers, got {value!r}")
+    return (_finite(f"{name}[0]", value[0]), _finite(f"{name}[1]", value[1]))
+
+
+def _choice(name: str, value: Any, choices: tuple[str, ...]) -> str:
+    if not isinstance(value, str) or value not in choices:
+        hint = difflib.get_close_matches(str(value), choices, n=1)
+        extra = f" (did you mean {hint[0]!r}?)" if hint else ""
+        raise ConfigError(f"{name} must be one of {', '.join(choices)}; got {value!r}{extra}")
+    return value
+
+
+def _set(obj: Any, name: str, value: Any) -> None:
+    object.__setattr__(obj, name, value)
+
+
+@dataclass(frozen=True)
+class HerdSpec:
+    """The evaders: count, initial distribution and behaviour model (Eq. 3).
+
+    Parameters
+    ----------
+    model : {"inverse", "exponential", "mix"}
+        Behaviour model of every evader; ``"mix"`` draws each evader's model
+        from a Bernoulli(``mix_probability``) (1 = Exponential).
+    count : int
+        Number of evaders m.
+    mean : (float, float)
+        Mean of the initial positions [m].
+    std : float
+        Standard deviation of the initial positions per axis [m].
+    v_max : float
+        Evader speed limit [m/s] (norm clamp).
+    inverse_theta : float
+        theta_j of the Inverse model, ``theta d/|d|^3`` [m^3/s].
+    exponential_theta : float
+        theta_j of the Exponential model, ``theta d exp(-|d|^2/sigma^2)`` [1/s].
+    exponential_sigma : float
+        sigma of the Exponential model [m].
+    exponential_tau : float
+        Alertness distance of the Exponential model [m]: with no herder closer
+        than this an evader's gain is ``beta * theta``.
+    exponential_beta : float
+        Calm-down factor beta of the Exponential model.
+    repulsion_gain : float
+        Evader-evader gain gamma*theta_j of ``sum d/|d|^2`` [m^2/s], both models.
+    spread : float
+        Heterogeneity: each evader's theta is multiplied by ``1 + spread*U(-1, 1)``
+        (0 = the paper's homogeneous parameters).
+    min_distance : float
+        Distances below this are clamped to it in the repulsion terms [m]
+        (keeps coincident points finite; far below any physical distance).
+    mix_probability : float
+        Probability that an evader of a mixed herd is Exponential.
+    """
+
+    model: str = "inverse"
+    count: int = 50
+    mean: tuple[float, float] = (20.0, 0.0)
+    std: float = 10.0
+    v_max: float = 4.0
+    inverse_theta: float = 1200.0
+    exponential_theta: float = 1.2
+    exponential_sigma: float = 20.0
+    exponential_tau: float = 10.0
+    exponential_beta: float = 0.5
+    repulsion_gain: float = 0.024
+    spread: float = 0.0
+    min_distance: float = 1e-3
+    mix_probability: float = 0.5
+
+    def __post_init__(self) -> None:
+        _set(self, "model", _choice("herd.model", self.model, HERD_MODELS))
+        _set(self, "count", _integer("herd.count", self.count, minimum=1))
+        _set(self, "mean", _point("herd.mean", self.mean))
+        _set(self, "std", _finite("herd.std", self.std, nonneg=True))
+        for name in ("v_max", "inverse_theta", "exponential_theta", "exponential_sigma",
+                     "exponential_tau", "min_distance"):
+            _set(self, name, _finite(f"herd.{name}", getattr(self, name), positive=True))
+        for name in ("exponential_beta", "repulsion_gain", "spread"):
+            _set(self, name, _finite(f"herd.{name}", getattr(self, name), nonneg=True))
+        if self.spread >= 1.0:
+            raise ConfigError(f"herd.spread must be < 1, got {self.spread!r}")
+        p = _finite("herd.mix_probability", self.mix_probability, nonneg=True)
+        if p > 1.0:
+            raise ConfigError(f"herd.mix_probability must be in [0, 1], got {p!r}")
+        _set(self, "mix_probability", p)
+
+
+@dataclass(frozen=True)
+class HerderSpec:
+    """The robot herders.
+
+    Parameters
+    ----------
+    count : int
+        Number of herders n.
+    center : (float, float)
+        Centre of the circle the herders start on [m].
+    radius : float
+        Radius of that circle [m]; herder i starts at angle 2 pi i / n.
+    v_max : float
+        Herder speed limit [m/s] (norm clamp of the commanded velocity).
+    """
+
+    count: int = 4
+    center: tuple[float, float] = (20.0, 0.0)
+    radius: float = 70.0
+    v_max: float = 4.0
+
+    def __post_init__(self) -> None:
+        _set(self, "count", _integer("herders.count", self.count, minimum=1))
+        _set(self, "center", _point("herders.center", self.center))
+        _set(self, "radius", _finite("herders.radius", self.radius, nonneg=True))
+        _set(self, "v_max", _finite("herders.v_max", self.v_max, positive=True))
+
+
+@dataclass(frozen=True)
+class ReferenceSpec:
+    """The desired tracking reference x*(t) of the herd centroid.
+
+    ``x* = position`` until ``switch_time``; afterwards
+    ``xdot* = [nu, omega A cos(omega t)]`` with x* continuous at the switch
+    (Sec. 5; NOTES §3).
+
+    Parameters
+    ----------
+    position : (float, float)
+        Static reference [m].
+    switch_time : float
+        Start of the time-varying phase [s].
+    nu : float
+        Constant x-velocity of the moving phase [m/s].
+    amplitude : float
+        A, the y-oscillation amplitude [m].
+    omega : float
+        Angular frequency of the y-oscillation [rad/s].
+    """
+
+    position: tuple[float, float] = (-35.0, -35.0)
+    switch_time: float = 160.0
+    nu: float = -0.2
+    amplitude: float = 5.0
+    omega: float = 0.1
+
+    def __post_init__(self) -> None:
+        _set(self, "position", _point("reference.position", self.position))
+        _set(self, "switch_time", _finite("reference.switch_time", self.switch_time, nonneg=True))
+        _set(self, "nu", _finite("reference.nu", self.nu))
+        _set(self, "amplitude", _finite("reference.amplitude", self.amplitude))
+        _set(self, "omega", _finite("reference.omega", self.omega))
+
+
+@dataclass(frozen=True)
+class ControllerSpec:
+    """Implicit Control (Eqs. 6-10) and dynamic assignment (Algorithm 1).
+
+    Parameters
+    ----------
+    F : float
+        Gain of the desired evader dynamics f*(x) = -F (x - x*) (Eq. 10), 1/s.
+    H : float
+        Gain of the desired h dynamics h* = -H h (Eq. 10), 1/s.
+    damping : float
+        lambda of the damped least-squares inverse of J_u (NOTES §3).
+    model : {"reduced", "full"}
+        The controller's model of the controlled evaders: ``"reduced"`` (the
+        authors': repulsion among the controlled evaders only) or ``"full"``
+        (their real dynamics, repulsion from every evader and its motion).
+    feedforward : bool
+        Add the reference's explicit time derivative (F xdot* + xddot*) to dh/dt.
+    kmeans_n_init : int
+        KMeans restarts per assignment (scikit-learn ``n_init``).
+    """
+
+    F: float = 0.25
+    H: float = 50.0
+    damping: float = 1e-3
+    model: str = "reduced"
+    feedforward: bool = False
+    kmeans_n_init: int = 1
+
+    def __post_init__(self) -> None:
+        _set(self, "F", _finite("controller.F", self.F, positive=True))
+        _set(self, "H", _finite("controller.H", self.H, positive=True))
+        _set(self, "damping", _finite("controller.damping", self.damping, positive=True))
+        _set(self, "model", _choice("controller.model", self.model, CONTROLLER_MODELS))
+        if not isinstance(self.feedforward, bool):
+            raise ConfigError(f"controller.feedforward must be true or false, got {self.feedforward!r}")
+        _set(self, "kmeans_n_init", _integer("controller.kmeans_n_init", self.kmeans_n_init, minimum=1))
+
+
+@dataclass(frozen=True)
+class MetricsSpec:
+    """How a run is scored (Eq. 14, Definition 1).
+
+    Parameters
+    ----------
+    window : (float, float)
+        Averaging window as fractions of the run's duration; the paper's
+        [160, 400] s of a 400 s run is (0.4, 1.0).
+    escape_radius : float
+        An evader farther than this from the herd centroid at the end of the
+        run counts as escaped [m].
+    red_L_mu : float
+        Definition 1 cut-off: red if L_mu > this, in paper units (10 m).
+    yellow_L_sigma : float
+        Definition 1 cut-off: yellow if L_sigma > this, in paper units ((10 m)^2).
+    """
+
+    window: tuple[float, float] = (0.4, 1.0)
+    escape_radius: float = 20.0
+    red_L_mu: float = 0.6
+    yellow_L_sigma: float = 1.0
+
+    def __post_init__(self) -> None:
+        w = _point("metrics.window", self.window)
+        if not 0.0 <= w[0] < w[1] <= 1.0:
+            raise ConfigError(f"metrics.window must satisfy 0 <= start < end <= 1, got {list(w)!r}")
+        _set(self, "window", w)
+        _set(self, "escape_radius", _finite("metrics.escape_radius", self.escape_radius, positive=True))
+        _set(self, "red_L_mu", _finite("metrics.red_L_mu", self.red_L_mu, positive=True))
+        _set(self, "yellow_L_sigma", _finite("metrics.yellow_L_sigma", self.yellow_L_sigma, positive=True))
+
+
+_SECTIONS = {
+    "herd": HerdSpec,
+    "herders": HerderSpec,
+    "reference": ReferenceSpec,
+    "controller": ControllerSpec,
+    "metrics": MetricsSpec,
+}
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A whole herding run.
+
+    Parameters
+    ----------
+    seed : int
+        Seed of the run's single random generator (initial positions, mixed
+        models, KMeans initialisation): a seed fixes a run bit for bit.
+    duration : float
+        Simulated time [s].
+    dt : float
+        Control period T [s]; the kinematic world's Euler step.
+    backend : str
+        World that simulates the herd (see :data:`BACKENDS`).
+    herd, herders, reference, controller, metrics
+        The sections, see their classes.
+    """
+
+    seed: int = 0
+    duration: float = 400.0
+    dt: float = 0.04
+    backend: str = "kinematic"
+    herd: HerdSpec = field(default_factory=HerdSpec)
+    herders: HerderSpec = field(default_factory=HerderSpec)
+    reference: ReferenceSpec = field(default_factory=ReferenceSpec)
+    controller: ControllerSpec = field(default_factory=ControllerSpec)
+    metrics: MetricsSpec = field(default_factory=MetricsSpec)
+
+    def __post_init__(self) -> None:
+        _set(self, "seed", _integer("seed", self.seed, minimum=0))
+        _set(self, "duration", _finite("duration", self.duration, positive=True))
+        _set(self, "dt", _finite("dt", self.dt, positive=True))
+        if self.dt > self.duration:
+            raise ConfigError(f"dt ({self.dt} s) must not exceed duration ({self.duration} s)")
+        _set(self, "backend", _choice("backend", self.backend, BACKENDS))
+        for name, cls in _SECTIONS.items():
+            if not isinstance(getattr(self, name), cls):
+                raise ConfigError(f"{name} must be a {cls.__name__}")
+
+    @property
+    def steps(self) -> int:
+        """Number of control periods in the run."""
+        return int(round(self.duration / self.dt))
+
+    @property
+    def metrics_window(self) -> tuple[float, float]:
+        """The metrics window in seconds."""
+        a, b = self.metrics.window
+        return (a * self.duration, b * self.duration)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain nested dict (JSON/TOML friendly) of every parameter."""
+        out = dataclasses.asdict(self)
+        for section in _SECTIONS:
+            for k, v in out[section].items():
+                if isinstance(v, tuple):
+                    out[section][k] = list(v)
+        return out
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any], *, source: str = "scenario") -> "Scenario":
+        """Build a scenario from a nested mapping, rejecting unknown keys.
+
+        Raises
+        ------
+        ConfigError
+            On an unknown or misspelt key (naming the closest valid one) or an
+            invalid value.
+        """
+        if not isinstance(data, Mapping):
+            raise ConfigError(f"{source}: expected a table of parameters")
+        top = {f.name for f in fields(cls)}
+        kwargs: dict[str, Any] = {}
+        for key, value in data.items():
+            if key not in top:
+                _unknown(source, key, _all_keys())
+            if key in _SECTIONS:
+                if not isinstance(value, Mapping):
+                    raise ConfigError(f"{source}: [{key}] must be a table")
+                spec = _SECTIONS[key]
+                names = {f.name for f in fields(spec)}
+                for sub in value:
+                    if sub not in names:
+                        _unknown(source, f"{key}.{sub}", _all_keys())
+                kwargs[key] = spec(**{k: _tuple(v) for k, v in value.items()})
+            else:
+                kwargs[key] = value
+        return cls(**kwargs)
+
+    def replace(self, overrides: Mapping[str, Any]) -> "Scenario":
+        """A copy with dotted-key overrides, e.g. ``{"herd.count": 300, "seed": 2}``."""
+        data = self.to_dict()
+        for key, value in overrides.items():
+            section, _, sub = key.partition(".")
+            if sub:
+                if section not in _SECTIONS or not isinstance(data.get(section), dict):
+                    _unknown("override", key, _all_keys())
+                if sub not in data[section]:
+                    _unknown("override", key, _all_keys())
+                data[section][sub] = value
+            else:
+                if key not in data or key in _SECTIONS:
+                    _unknown("override", key, _all_keys())
+                data[key] = value
+        return Scenario.from_dict(data, source="override")
+
+
+def _tuple(v: Any) -> Any:
+    return tuple(v) if isinstance(v, list) else v
+
+
+def _all_keys() -> list[str]:
+    keys = [f.name for f in fields(Scenario) if f.name not in _SECTIONS]
+    for name, spec in _SECTIONS.items():
+        keys.extend(f"{name}.{f.name}" for f in fields(spec))
+    return keys
+
+
+def _unknown(source: str, key: str, valid: list[str]) -> None:
+    last = key.rpartition(".")[2]
+    hint = difflib.get_close_matches(key, valid, n=1, cutoff=0.6)
+    if not hint:
+        by_leaf = {k.rpartition(".")[2]: k for k in valid}
+        leaf = difflib.get_close_matches(last, list(by_leaf), n=1, cutoff=0.6)
+        hint = [by_leaf[leaf[0]]] if leaf else []
+    extra = f" (did you mean {hint[0]!r}?)" if hint else ""
+    raise ConfigError(f"{source}: unknown key {key!r}{extra}")
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Load a scenario from a TOML file.
+
+    Top-level keys are ``seed``, ``duration``, ``dt`` and ``backend``; the
+    sections ``[herd]``, ``[herders]``, ``[reference]``, ``[controller]`` and
+    ``[metrics]`` hold the fields of the matching spec classes.  Missing keys
+    keep the paper's defaults.
+
+    Raises
+    ------
+    ConfigError
+        If the file is missing, is not valid TOML, or holds an unknown key
+        or an invalid value.
+    """
+    p = Path(path)
+    try:
+        text = p.read_bytes()
+    except FileNotFoundError:
+        raise ConfigError(f"scenario file not found: {p}") from None
+    except OSError as exc:
+        raise ConfigError(f"cannot read scenario file {p}: {exc.strerror or exc}") from None
+    try:
+        data = tomllib.loads(text.decode("utf-8"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"{p}: not valid TOML: {exc}") from None
+    return Scenario.from_dict(data, source=str(p))

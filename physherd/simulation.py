@@ -1,0 +1,206 @@
+"""The simulation loop: scenario -> world -> observation -> controller -> command.
+
+:class:`Simulation` has a small life cycle in the manner of Gymnasium:
+:meth:`~Simulation.reset` draws the initial state from the seed and returns
+the first observation; :meth:`~Simulation.step` runs one control period of
+Algorithm 1 and returns the next; :meth:`~Simulation.run` does the whole run,
+feeding a recorder and the metrics.  One :class:`numpy.random.Generator`,
+seeded by ``scenario.seed``, makes every random draw, so a seed fixes a run
+bit for bit.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import numpy as np
+
+from controllers.herding import HerdingController
+
+from .evaders import Herd, build_herd
+from .metrics import MetricsAccumulator
+from .observation import Command, Observation
+from .recorder import Recorder
+from .reference import PaperReference
+from .runtime import limit_threads
+from .scenario import Scenario
+from .worlds import World, make_world
+
+__all__ = ["Simulation", "RunResult", "initial_positions", "run_scenario"]
+
+
+def initial_positions(scenario: Scenario, rng: np.random.Generator
+                      ) -> tuple[np.ndarray, np.ndarray]:
+    """The paper's initial state: evaders ~ N(mean, std^2 I), herders evenly on a circle.
+
+    Draws the evader positions from ``rng`` (the first draw of a run).
+
+    Returns
+    -------
+    evaders : ndarray, shape (m, 2)
+    herders : ndarray, shape (n, 2)
+    """
+    h, r = scenario.herd, scenario.herders
+    evaders = np.asarray(h.mean) + h.std * rng.standard_normal((h.count, 2))
+    angles = 2.0 * np.pi * np.arange(r.count) / r.count
+    herders = np.asarray(r.center) + r.radius * np.column_stack([np.cos(angles), np.sin(angles)])
+    return evaders, herders
+
+
+@dataclass
+class RunResult:
+    """What a finished (or stopped) run produced.
+
+    Attributes
+    ----------
+    metrics : dict
+        The ``metrics.json`` content.
+    recorder : Recorder or None
+        The trajectory, if one was recorded.
+    complete : bool
+        False if the run stopped early (interrupted, or a non-finite state).
+    error : str or None
+        Why it stopped early.
+    """
+
+    metrics: dict[str, Any]
+    recorder: Recorder | None
+    complete: bool = True
+    error: str | None = None
+
+
+class Simulation:
+    """One herding run.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Every parameter of the run.
+    world : World, optional
+        The world to simulate in; by default the one ``scenario.backend`` names.
+
+    Attributes
+    ----------
+    rng : numpy.random.Generator
+        The run's single random generator (after :meth:`reset`).
+    herd : Herd
+        The evaders' models and parameters (after :meth:`reset`).
+    controller : HerdingController
+        Algorithm 1.
+    step_count : int
+        Control periods run since :meth:`reset`.
+    """
+
+    def __init__(self, scenario: Scenario, world: World | None = None) -> None:
+        self.scenario = scenario
+        self.world = world if world is not None else make_world(scenario)
+        self.reference = PaperReference(scenario.reference)
+        self.controller = HerdingController(scenario.controller, scenario.herders.count,
+                                            scenario.herders.v_max)
+
+    def reset(self) -> Observation:
+        """Draw the initial state from the seed; returns the first observation."""
+        limit_threads(1)
+        self.rng = np.random.default_rng(self.scenario.seed)
+        evaders, herders = initial_positions(self.scenario, self.rng)
+        self.herd: Herd = build_herd(self.scenario.herd, self.rng)
+        self.world.reset(evaders, herders, self.herd, self.rng)
+        self.step_count = 0
+        self.observation = self._observe()
+        return self.observation
+
+    @property
+    def time(self) -> float:
+        """Simulated time [s] (``step_count * dt``, not accumulated)."""
+        return self.step_count * self.scenario.dt
+
+    def _observe(self) -> Observation:
+        t = self.time
+        return Observation(
+            t=t,
+            evaders=self.world.evaders,
+            herders=self.world.herders,
+            reference=self.reference.position(t),
+            reference_velocity=self.reference.velocity(t),
+            reference_acceleration=self.reference.acceleration(t),
+        )
+
+    def act(self) -> Command:
+        """Algorithm 1 on the current observation (does not advance the world)."""
+        return self.controller.act(self.herd, self.observation, self.rng)
+
+    def step(self, command: Command | None = None) -> Observation:
+        """Advance one control period with ``command`` (computed by :meth:`act` if omitted)."""
+        cmd = self.act() if command is None else command
+        self.world.step(cmd.velocity)
+        self.step_count += 1
+        self.observation = self._observe()
+        return self.observation
+
+    def run(self, recorder: Recorder | None = None,
+            on_step: Callable[[int, Observation, Command], None] | None = None,
+            should_stop: Callable[[], bool] | None = None) -> RunResult:
+        """Run the whole scenario from :meth:`reset`.
+
+        Parameters
+        ----------
+        recorder : Recorder, optional
+            Receives the recorded instants.
+        on_step : callable, optional
+            ``on_step(k, obs, cmd)`` after each instant k (progress bars, live
+            rendering).
+        should_stop : callable, optional
+            Polled each period; returning True ends the run early (incomplete).
+
+        Returns
+        -------
+        RunResult
+        """
+        s = self.scenario
+        start = time.perf_counter()
+        obs = self.reset()
+        acc = MetricsAccumulator(s.metrics, s.metrics_window)
+        complete, error = True, None
+        steps = s.steps
+        k = 0
+        while True:
+            cmd = self.act()
+            last = k == steps
+            if not last:
+                self.world.step(cmd.velocity)
+                vu, vx = self.world.herder_velocity, self.world.evader_velocity
+            # the final instant keeps the velocities of the last period
+            acc.update(obs.t, obs.evaders, obs.reference, vx, vu)
+            if recorder is not None and recorder.wants(k):
+                recorder.record(obs, cmd, vu)
+            if on_step is not None:
+                on_step(k, obs, cmd)
+            if last:
+                break
+            self.step_count += 1
+            k += 1
+            obs = self.observation = self._observe()
+            if not (np.isfinite(obs.evaders).all() and np.isfinite(obs.herders).all()):
+                complete, error = False, f"non-finite state at t = {obs.t:.2f} s"
+                break
+            if should_stop is not None and should_stop():
+                complete, error = False, f"stopped at t = {obs.t:.2f} s"
+                break
+        metrics = acc.result()
+        metrics.update({
+            "steps": k,
+            "complete": complete,
+            "wall_seconds": time.perf_counter() - start,
+            "backend": s.backend,
+            **self.world.stats(),
+        })
+        if error:
+            metrics["stop_reason"] = error
+        return RunResult(metrics, recorder, complete, error)
+
+
+def run_scenario(scenario: Scenario, **kwargs: Any) -> RunResult:
+    """Convenience: ``Simulation(scenario).run(**kwargs)``."""
+    return Simulation(scenario).run(**kwargs)

@@ -1,0 +1,71 @@
+"""The interface every world (kinematic, physics, ...) implements.
+
+A world owns the true state of evaders and herders and advances it by one
+control period T given the herders' commanded velocities.  It exposes
+positions for the controller's observation and the velocities it applied,
+and per-run statistics for ``metrics.json``.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from typing import Any, ClassVar
+
+import numpy as np
+
+from ..evaders import Herd
+from ..scenario import Scenario
+
+__all__ = ["World"]
+
+
+class World(ABC):
+    """A simulated world of evaders and herders.
+
+    Life cycle: construct with the scenario (stores it only), :meth:`reset`
+    with the initial state, then :meth:`step` once per control period.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The run's parameters.
+    """
+
+    #: Name of the backend (``--backend``).
+    name: ClassVar[str]
+
+    def __init__(self, scenario: Scenario) -> None:
+        self.scenario = scenario
+
+    @abstractmethod
+    def reset(self, evaders: np.ndarray, herders: np.ndarray, herd: Herd,
+              rng: np.random.Generator) -> None:
+        """Place the evaders (m, 2) and herders (n, 2) at rest [m]."""
+
+    @abstractmethod
+    def step(self, herder_velocity: np.ndarray) -> None:
+        """Advance one control period with the commanded herder velocities (n, 2) [m/s]."""
+
+    @property
+    @abstractmethod
+    def evaders(self) -> np.ndarray:
+        """Evader positions (m, 2) [m] (a copy)."""
+
+    @property
+    @abstractmethod
+    def herders(self) -> np.ndarray:
+        """Herder positions (n, 2) [m] (a copy)."""
+
+    @property
+    @abstractmethod
+    def evader_velocity(self) -> np.ndarray:
+        """Evader velocities (m, 2) over the last step [m/s]."""
+
+    @property
+    @abstractmethod
+    def herder_velocity(self) -> np.ndarray:
+        """Herder velocities (n, 2) over the last step [m/s]."""
+
+    def stats(self) -> dict[str, Any]:
+        """Per-run statistics of this world for ``metrics.json`` (none by default)."""
+        return {}

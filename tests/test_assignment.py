@@ -1,0 +1,64 @@
+"""Dynamic assignment (Eqs. 11-13, Algorithm 1)."""
+
+import numpy as np
+import pytest
+from scipy.spatial import ConvexHull
+
+from controllers.assignment import DynamicAssignment, convex_hull_vertices, furthest_per_cluster
+
+
+def test_assignment_selects_furthest_hull_vertex_per_cluster(rng):
+    x = rng.normal(0, 10, (300, 2))
+    a = DynamicAssignment(5).assign(x, np.random.default_rng(0))
+    assert set(a.hull) == set(ConvexHull(x).vertices)
+    assert len(a.centres) == 5 and len(a.controlled) == 5
+    assert set(a.controlled) <= set(a.hull)
+    pts = x[a.hull]
+    # every vertex is in its nearest centre's cluster
+    d2 = ((pts[:, None] - a.centres[None]) ** 2).sum(-1)
+    assert np.array_equal(a.labels, d2.argmin(1))
+    # each controlled evader is its cluster's furthest vertex (Eq. 13)
+    for k in range(5):
+        members = a.hull[a.labels == k]
+        far = members[np.argmax(np.linalg.norm(x[members] - a.centres[k], axis=1))]
+        assert far in a.controlled
+
+
+def test_fewer_hull_vertices_than_herders_controls_every_vertex():
+    x = np.array([[0, 0], [10, 0], [0, 10], [3, 3], [2, 1]], float)
+    a = DynamicAssignment(6).assign(x, np.random.default_rng(0))
+    assert sorted(a.controlled) == [0, 1, 2]
+
+
+def test_assignment_is_reproducible_by_seed(rng):
+    x = rng.normal(0, 10, (200, 2))
+    a = DynamicAssignment(4).assign(x, np.random.default_rng(5))
+    b = DynamicAssignment(4).assign(x, np.random.default_rng(5))
+    assert np.array_equal(a.controlled, b.controlled) and np.array_equal(a.centres, b.centres)
+
+
+@pytest.mark.parametrize("x, expected", [
+    (np.array([[1.0, 2.0]]), 1),
+    (np.array([[0.0, 0.0], [1.0, 1.0]]), 2),
+    (np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0], [5.0, 5.0]]), 2),
+    (np.zeros((7, 2)), 1),
+    (np.array([[0.0, 0.0], [0.0, 0.0], [3.0, 0.0]]), 2),
+])
+def test_degenerate_herds_do_not_crash(x, expected):
+    hull = convex_hull_vertices(x)
+    assert len(hull) == expected
+    a = DynamicAssignment(4).assign(x, np.random.default_rng(0))
+    assert 1 <= len(a.controlled) <= 4
+    assert np.isfinite(a.centres).all()
+
+
+def test_collinear_hull_is_the_two_extremes():
+    x = np.array([[2.0, 1.0], [0.0, 0.0], [4.0, 2.0], [1.0, 0.5]])
+    assert sorted(convex_hull_vertices(x)) == [1, 2]
+
+
+def test_furthest_per_cluster_orders_by_label():
+    pts = np.array([[0, 0], [3, 0], [10, 0], [11, 0], [15, 0]], float)
+    labels = np.array([0, 0, 1, 1, 1])
+    centres = np.array([[1, 0], [12, 0]], float)
+    assert list(furthest_per_cluster(pts, labels, centres)) == [1, 4]

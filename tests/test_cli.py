@@ -1,0 +1,75 @@
+"""The physherd command line: outputs, summary, one-line errors with exit code 2."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from physherd.cli import main
+
+TRAJ_KEYS = {"t", "evaders", "herders", "reference", "controlled", "evader_models"}
+
+
+def run_cli(*args):
+    return subprocess.run([sys.executable, "-m", "physherd", *args], capture_output=True, text=True)
+
+
+def test_run_writes_metrics_and_trajectory(tmp_path, capsys):
+    out = tmp_path / "r"
+    code = main(["run", "--model", "mix", "--evaders", "20", "--herders", "3", "--seed", "1",
+                 "--backend", "kinematic", "--duration", "8", "--out", str(out)])
+    assert code == 0
+    m = json.loads((out / "metrics.json").read_text())
+    for key in ("L_mu", "L_sigma", "L_mu_paper", "L_sigma_paper", "success", "escaped",
+                "max_herder_speed", "max_evader_speed", "steps", "wall_seconds", "window"):
+        assert key in m
+    assert m["steps"] == 200 and m["window"] == [3.2, 8.0] and m["complete"] is True
+    assert m["scenario"]["herd"]["model"] == "mix"
+    with np.load(out / "trajectory.npz") as z:
+        assert TRAJ_KEYS <= set(z.files)
+        assert z["evaders"].shape == (201, 20, 2) and z["herders"].shape == (201, 3, 2)
+        assert z["reference"].shape == (201, 2) and z["controlled"].shape == (201, 3)
+        assert z["evader_models"].shape == (20,) and bool(z["complete"])
+    assert "L_mu" in capsys.readouterr().out
+
+
+def test_scenario_file_and_set(tmp_path):
+    f = tmp_path / "s.toml"
+    f.write_text('duration = 2.0\n[herd]\ncount = 12\n')
+    out = tmp_path / "r"
+    assert main(["run", "--scenario", str(f), "--set", "herd.std=3", "--herders", "3",
+                 "--out", str(out), "--quiet", "--no-trajectory"]) == 0
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["scenario"]["herd"]["count"] == 12 and m["scenario"]["herd"]["std"] == 3
+    assert not (out / "trajectory.npz").exists()
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["run", "--evaders", "0"], "herd.count must be >= 1"),
+    (["run", "--evaders", "abc"], "invalid int value"),
+    (["run", "--model", "sheep"], "invalid choice"),
+    (["run", "--duration", "-5"], "duration must be > 0"),
+    (["run", "--scenario", "/no/such.toml"], "scenario file not found"),
+    (["run", "--set", "herd.modle=mix"], "did you mean 'herd.model'"),
+    (["run", "--gain-F", "0.25", "--gain-H", "0.5"], "stability condition"),
+    (["run", "--out", "/proc/forbidden/x"], "cannot create output folder"),
+    (["gains", "--gain-H", "-1"], "controller.H must be > 0"),
+    (["frobnicate"], "invalid choice"),
+])
+def test_bad_input_is_one_line_and_exit_2(args, needle):
+    r = run_cli(*args, "--duration", "1") if args[0] == "run" and "--duration" not in args else run_cli(*args)
+    assert r.returncode == 2, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1, r.stderr
+    assert needle in lines[0]
+    assert "Traceback" not in r.stderr
+
+
+def test_gains_command_prints_analysis():
+    r = run_cli("gains")
+    assert r.returncode == 0
+    assert "holds" in r.stdout and "settling time" in r.stdout and "1-HT = -1" in r.stdout
+    r = run_cli("gains", "--gain-F", "0.1", "--gain-H", "1", "--json")
+    assert r.returncode == 1 and json.loads(r.stdout)["condition"]["stable"] is False
