@@ -1,0 +1,20 @@
+"""physherd: multi-robot implicit control of massive herds.
+
+Implements Sebastián, Montijano and Sagüés, "Multi-robot Implicit Control of
+Massive Herds" (ROBOT 2022): Implicit Control plus the dynamic assignment of
+Algorithm 1, against an exact kinematic world.  Everything is in SI units.
+
+>>> from physherd import Scenario, Simulation
+>>> result = Simulation(Scenario(duration=4.0)).run()
+>>> sorted(result.metrics)[:2]
+['L_mu', 'L_mu_paper']
+"""
+
+from .errors import ConfigError, NonFiniteStateError, PhysherdError
+from .scenario import Scenario, load_scenario
+from .simulation import RunResult, Simulation
+
+__version__ = "0.1.0"
+
+__all__ = ["Scenario", "load_scenario", "Simulation", "RunResult", "ConfigError",
+           "NonFiniteStateError", "PhysherdError", "__version__"]
