@@ -8,7 +8,7 @@ from physherd.evaders import Herd
 from physherd.observation import Command, Observation
 from physherd.scenario import ControllerSpec
 
-from .assignment import DynamicAssignment
+from .assignment_variants import make_assignment
 from .implicit import ImplicitController
 
 __all__ = ["HerdingController"]
@@ -28,8 +28,8 @@ class HerdingController:
 
     Attributes
     ----------
-    assignment : DynamicAssignment
-        Lines 2-10 of Algorithm 1.
+    assignment : DynamicAssignment or ConsistentAssignment
+        Lines 2-10 of Algorithm 1 (the method ``spec.assignment`` names).
     implicit : ImplicitController
         Line 11 of Algorithm 1.
     """
@@ -38,7 +38,7 @@ class HerdingController:
         self.spec = spec
         self.n_herders = n_herders
         self.v_max = v_max
-        self.assignment = DynamicAssignment(n_herders, spec.kmeans_n_init)
+        self.assignment = make_assignment(spec.assignment, n_herders, spec.kmeans_n_init)
         self.implicit = ImplicitController(spec.F, spec.H, spec.damping, v_max,
                                            spec.model, spec.feedforward)
 

@@ -40,6 +40,8 @@ __all__ = [
 HERD_MODELS = ("inverse", "exponential", "mix")
 BACKENDS = ("kinematic",)
 CONTROLLER_MODELS = ("reduced", "full")
+#: Dynamic-assignment methods (controllers.assignment_variants.ASSIGNMENTS).
+ASSIGNMENTS = ("paper", "consistent")
 
 
 def _finite(name: str, value: Any, *, positive: bool = False, nonneg: bool = False) -> float:
@@ -241,6 +243,10 @@ class ControllerSpec:
         Add the reference's explicit time derivative (F xdot* + xddot*) to dh/dt.
     kmeans_n_init : int
         KMeans restarts per assignment (scikit-learn ``n_init``).
+    assignment : {"paper", "consistent"}
+        Dynamic-assignment method: ``"paper"`` (Algorithm 1 as published) or
+        ``"consistent"`` (warm-started, temporally consistent clustering; see
+        :mod:`controllers.assignment_variants`).
     """
 
     F: float = 0.25
@@ -249,6 +255,7 @@ class ControllerSpec:
     model: str = "reduced"
     feedforward: bool = False
     kmeans_n_init: int = 1
+    assignment: str = "paper"
 
     def __post_init__(self) -> None:
         _set(self, "F", _finite("controller.F", self.F, positive=True))
@@ -258,6 +265,7 @@ class ControllerSpec:
         if not isinstance(self.feedforward, bool):
             raise ConfigError(f"controller.feedforward must be true or false, got {self.feedforward!r}")
         _set(self, "kmeans_n_init", _integer("controller.kmeans_n_init", self.kmeans_n_init, minimum=1))
+        _set(self, "assignment", _choice("controller.assignment", self.assignment, ASSIGNMENTS))
 
 
 @dataclass(frozen=True)

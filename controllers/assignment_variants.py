@@ -1,0 +1,115 @@
+"""Alternatives to the paper's dynamic assignment, selected by ``controller.assignment``.
+
+* ``"paper"`` — Algorithm 1 as published (:class:`~controllers.assignment.DynamicAssignment`):
+  each period a fresh, randomly initialised KMeans over the hull vertices
+  (Eq. 12), so the clusters, and with them the controlled evaders (Eq. 13),
+  can jump from one period to the next although the herd barely moved.
+* ``"consistent"`` — :class:`ConsistentAssignment`: the same hull and the same
+  furthest-vertex rule, but the clusters are warm-started from the previous
+  period's centres (moved with the herd's centroid) and refined by a few
+  Lloyd iterations.  The clustering then evolves continuously with the herd,
+  the controlled set changes only when the hull really changes, and the
+  herders are not sent back and forth by the clustering's randomness.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .assignment import Assignment, DynamicAssignment, _kmeans, convex_hull_vertices, \
+    furthest_per_cluster
+
+__all__ = ["ASSIGNMENTS", "ConsistentAssignment", "make_assignment"]
+
+
+def _lloyd(pts: np.ndarray, centres: np.ndarray, iterations: int
+           ) -> tuple[np.ndarray, np.ndarray]:
+    """Lloyd iterations of KMeans from ``centres`` (an empty cluster is re-seeded).
+
+    Returns
+    -------
+    labels : ndarray of int, shape (h,)
+        Nearest centre of each point (after the last update).
+    centres : ndarray, shape (k, 2)
+    """
+    c = centres.copy()
+    k = len(c)
+    for _ in range(iterations):
+        d2 = ((pts[:, None, :] - c[None, :, :]) ** 2).sum(axis=2)
+        labels = np.argmin(d2, axis=1)
+        counts = np.bincount(labels, minlength=k)
+        if np.any(counts == 0):
+            # move each empty centre to the point worst served by its own centre
+            worst = np.argsort(-d2[np.arange(len(pts)), labels])
+            for slot, j in zip(np.flatnonzero(counts == 0), worst):
+                c[slot] = pts[j]
+            continue
+        sums = np.zeros_like(c)
+        np.add.at(sums, labels, pts)
+        new = sums / counts[:, None]
+        if np.allclose(new, c, rtol=0.0, atol=1e-9):
+            c = new
+            break
+        c = new
+    d2 = ((pts[:, None, :] - c[None, :, :]) ** 2).sum(axis=2)
+    return np.argmin(d2, axis=1), c
+
+
+class ConsistentAssignment:
+    """Hull + warm-started, temporally consistent KMeans + furthest vertex.
+
+    Parameters
+    ----------
+    n_herders : int
+        n, the upper bound on the clusters p.
+    n_init : int
+        KMeans restarts of the cold start (first period, or when p changes).
+    iterations : int
+        Lloyd iterations per period from the warm start.
+
+    Attributes
+    ----------
+    centres_ : ndarray, shape (p, 2) or None
+        Cluster centres of the last period [m].
+    centroid_ : ndarray, shape (2,) or None
+        Herd centroid of the last period [m].
+    """
+
+    def __init__(self, n_herders: int, n_init: int = 1, iterations: int = 10) -> None:
+        self.n_herders = n_herders
+        self.n_init = n_init
+        self.iterations = iterations
+        self.centres_: np.ndarray | None = None
+        self.centroid_: np.ndarray | None = None
+
+    def assign(self, x: np.ndarray, rng: np.random.Generator) -> Assignment:
+        """Assign the evaders to control for the herd positions ``x`` (m, 2).
+
+        ``rng`` seeds the cold-start KMeans only, so a run's seed still fixes
+        every assignment.
+        """
+        hull = convex_hull_vertices(x)
+        pts = x[hull]
+        p = min(len(hull), self.n_herders)
+        centroid = x.mean(axis=0)
+        if p == len(hull):
+            labels, centres = np.arange(p), pts.copy()
+        elif self.centres_ is not None and len(self.centres_) == p:
+            start = self.centres_ + (centroid - self.centroid_)
+            labels, centres = _lloyd(pts, start, self.iterations)
+        else:
+            labels, centres = _kmeans(pts, p, self.n_init, int(rng.integers(2**31 - 1)))
+        self.centres_, self.centroid_ = centres, centroid
+        rows = furthest_per_cluster(pts, labels, centres)
+        return Assignment(hull=hull, labels=labels.astype(np.intp), centres=centres,
+                          controlled=hull[rows])
+
+
+#: ``controller.assignment`` name -> assignment class.
+ASSIGNMENTS = {"paper": DynamicAssignment, "consistent": ConsistentAssignment}
+
+
+def make_assignment(name: str, n_herders: int, n_init: int = 1
+                    ) -> DynamicAssignment | ConsistentAssignment:
+    """The assignment method ``name`` (one of :data:`ASSIGNMENTS`) for ``n_herders``."""
+    return ASSIGNMENTS[name](n_herders, n_init)

@@ -1,0 +1,143 @@
+"""``physherd sweep``: a grid of runs (e.g. the paper's Table 2), parallel and resumable."""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+import time
+from contextlib import contextmanager
+from typing import Any, Iterator
+
+from ..errors import ConfigError
+from ..paper import TABLE2_EVADERS, TABLE2_HERDERS
+from ..scenario import ASSIGNMENTS, BACKENDS, HERD_MODELS
+
+__all__ = ["register", "cmd_sweep"]
+
+_ints = ",".join(str(v) for v in TABLE2_EVADERS)
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "sweep", help="run a grid of scenarios (Table 2), parallel and resumable",
+        description="Run every combination of the lists, one folder per run under DIR "
+                    "(written atomically). Running the same command again skips the runs "
+                    "already done, so an interrupted sweep resumes where it stopped.")
+    p.add_argument("--models", default=",".join(HERD_MODELS), metavar="LIST",
+                   help=f"herd models (default {','.join(HERD_MODELS)})")
+    p.add_argument("--evaders", dest="evaders_list", default=_ints, metavar="LIST",
+                   help=f"evader counts m, e.g. 10,50 or 10-12 (default {_ints})")
+    p.add_argument("--herders", dest="herders_list",
+                   default=",".join(str(v) for v in TABLE2_HERDERS), metavar="LIST",
+                   help="herder counts n (default 3,4,5,6)")
+    p.add_argument("--seeds", default="0", metavar="LIST", help='seeds: "0-4" or "0,2,5" (default 0)')
+    p.add_argument("--backend", dest="backends", default="kinematic", metavar="LIST",
+                   help=f"world(s): {', '.join(BACKENDS)} (default kinematic)")
+    p.add_argument("--assignment", dest="assignments", default="paper", metavar="LIST",
+                   help=f"assignment method(s): {', '.join(ASSIGNMENTS)} (default paper)")
+    p.add_argument("--scenario", metavar="FILE.toml", help="base scenario for every run")
+    p.add_argument("--duration", type=float, metavar="SECONDS", help="simulated time (default 400)")
+    p.add_argument("--dt", type=float, metavar="SECONDS", help="control period T (default 0.04)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a base-scenario parameter (repeatable)")
+    p.add_argument("--jobs", "-j", type=int, default=1, metavar="J",
+                   help="parallel worker processes, one thread each (default 1)")
+    p.add_argument("--executor", choices=("local", "dask"), default="local",
+                   help="local processes (default) or a Dask distributed scheduler")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler address (tcp://host:port)")
+    p.add_argument("--trajectory", action="store_true",
+                   help="also keep each run's trajectory.npz (default: metrics only)")
+    p.add_argument("--out", required=True, metavar="DIR", help="sweep folder")
+    p.add_argument("--dry-run", action="store_true", help="list the runs still to do and exit")
+    p.add_argument("--quiet", action="store_true", help="no per-run lines, no progress bar")
+    p.set_defaults(func=cmd_sweep)
+
+
+@contextmanager
+def _sigterm_interrupts() -> Iterator[None]:
+    """SIGTERM behaves like Ctrl-C for the duration (so workers are stopped cleanly)."""
+    def handler(signum: int, frame: Any) -> None:
+        raise KeyboardInterrupt
+
+    try:
+        old = signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not the main thread
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from ..executors import make_executor
+    from ..io import ensure_dir, write_json
+    from ..progress import ProgressBar
+    from ..sweep import FAILURES_FILE, clean_stale, expand_grid, parse_ints, parse_list, \
+        parse_seeds, pending
+    from .run import scenario_from_args
+
+    base = scenario_from_args(args)
+    tasks = expand_grid(
+        base, args.out,
+        models=parse_list(args.models, "--models"),
+        evaders=parse_ints(args.evaders_list, "--evaders", minimum=1),
+        herders=parse_ints(args.herders_list, "--herders", minimum=1),
+        seeds=parse_seeds(args.seeds),
+        backends=parse_list(args.backends, "--backend"),
+        assignments=parse_list(args.assignments, "--assignment"),
+        trajectory=args.trajectory)
+    if args.jobs < 1:
+        raise ConfigError(f"--jobs must be >= 1, got {args.jobs}")
+    executor = make_executor(args.executor, args.jobs, args.scheduler)
+    out = ensure_dir(args.out)
+    clean_stale(out)
+    todo = pending(tasks)
+    skipped = len(tasks) - len(todo)
+    say = (lambda *a: None) if args.quiet else (lambda text: print(text, flush=True))
+    say(f"physherd sweep: {len(tasks)} runs, {skipped} already done, {len(todo)} to run "
+        f"in {out}/")
+    if args.dry_run:
+        for t in todo:
+            print(t.name)
+        return 0
+    bar = ProgressBar(len(todo), label="physherd sweep", enabled=None if not args.quiet else False)
+    ok, failures = 0, []
+    start = time.monotonic()
+    outcomes = executor.map(todo)
+    interrupted = False
+    try:
+        with _sigterm_interrupts():
+            for outcome in outcomes:
+                if outcome.ok:
+                    ok += 1
+                    m = outcome.metrics
+                    line = (f"{outcome.name}: {m['success']}, L_mu {m['L_mu_paper']:.3g} | "
+                            f"L_sigma {m['L_sigma_paper']:.3g} (paper units), "
+                            f"{m['wall_seconds']:.1f} s")
+                else:
+                    failures.append({"name": outcome.name, "error": outcome.error,
+                                     "detail": outcome.detail})
+                    line = f"{outcome.name}: FAILED: {outcome.error}"
+                if bar.enabled:  # clear the bar's line before printing
+                    sys.stderr.write("\r\033[K")
+                say(f"[{ok + len(failures):{len(str(len(todo)))}d}/{len(todo)}] {line}")
+                bar.update(ok + len(failures), f"{ok} done, {len(failures)} failed")
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        outcomes.close()  # stops the workers if we leave early
+        bar.close()
+    write_json(out / FAILURES_FILE, failures)
+    elapsed = time.monotonic() - start
+    verdict = "interrupted" if interrupted else "finished"
+    print(f"physherd sweep: {verdict} after {elapsed:.1f} s: {ok} runs done, "
+          f"{len(failures)} failed, {len(todo) - ok - len(failures)} not run"
+          + (f"; failures in {out / FAILURES_FILE}" if failures else ""),
+          file=sys.stderr if interrupted else sys.stdout)
+    if interrupted:
+        print("physherd sweep: run the same command again to resume", file=sys.stderr)
+        return 130
+    return 1 if failures else 0

@@ -1,0 +1,2 @@
+"""stub"""
+def register(sub): pass

@@ -1,0 +1,161 @@
+"""Executors that carry out a sweep's runs: in-process, a local process pool, or Dask.
+
+Every executor has one method, ``map(tasks)``, yielding a
+:class:`~physherd.sweep.RunOutcome` per task as runs finish (in completion
+order).  Each run executes :func:`physherd.sweep.execute`, which writes its
+folder atomically and never raises, so one failing run cannot stop the others.
+
+* :class:`SerialExecutor` — in this process (``--jobs 1``).
+* :class:`LocalExecutor` — a pool of worker processes, one thread each
+  (``--jobs J``); the heavy parallelism of physherd is over processes.
+* :class:`DaskExecutor` — a Dask distributed scheduler (``--executor dask
+  --scheduler ADDRESS``); the workers must be able to import physherd and
+  write to the sweep folder (a shared file system).  Needs the optional
+  extra ``physherd[dask]``.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import signal
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from typing import Iterator, Sequence
+
+from .errors import ConfigError
+from .sweep import RunOutcome, RunTask, execute
+
+__all__ = ["SerialExecutor", "LocalExecutor", "DaskExecutor", "make_executor", "EXECUTORS"]
+
+EXECUTORS = ("local", "dask")
+
+
+class SerialExecutor:
+    """Run the tasks one after the other in this process."""
+
+    def map(self, tasks: Sequence[RunTask]) -> Iterator[RunOutcome]:
+        """Yield each task's outcome as it finishes."""
+        for task in tasks:
+            yield execute(task)
+
+
+def _worker_init() -> None:
+    from .runtime import limit_threads
+
+    # the parent decides what an interrupt means; workers are terminated by it
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    limit_threads(1)
+
+
+class LocalExecutor:
+    """A pool of ``jobs`` worker processes, each limited to one thread.
+
+    Parameters
+    ----------
+    jobs : int
+        Number of worker processes.
+
+    Notes
+    -----
+    Workers are started with the ``spawn`` method (no state inherited from
+    the parent's thread pools) and ignore SIGINT: on Ctrl-C or SIGTERM the
+    parent cancels the queued runs and terminates the workers, whose
+    unfinished runs leave only temporary folders behind (removed by the next
+    sweep).  Finished runs are already in place.
+    """
+
+    def __init__(self, jobs: int) -> None:
+        if jobs < 1:
+            raise ConfigError(f"--jobs must be >= 1, got {jobs}")
+        self.jobs = jobs
+
+    def map(self, tasks: Sequence[RunTask]) -> Iterator[RunOutcome]:
+        """Yield each task's outcome as it finishes."""
+        if not tasks:
+            return
+        pool = ProcessPoolExecutor(max_workers=min(self.jobs, len(tasks)),
+                                   mp_context=multiprocessing.get_context("spawn"),
+                                   initializer=_worker_init)
+        finished = False
+        try:
+            futures = {pool.submit(execute, t): t for t in tasks}
+            todo = set(futures)
+            while todo:
+                done, todo = wait(todo, return_when=FIRST_COMPLETED)
+                for f in done:
+                    exc = f.exception()
+                    if exc is None:
+                        yield f.result()
+                    else:  # the worker process itself died (e.g. killed, out of memory)
+                        yield RunOutcome(futures[f].name, False, {},
+                                         f"worker failed: {type(exc).__name__}: {exc}")
+            finished = True
+        finally:
+            if finished:
+                pool.shutdown(wait=True)
+            else:
+                _terminate(pool)
+
+
+def _terminate(pool: ProcessPoolExecutor) -> None:
+    """Cancel queued runs and stop the running ones now."""
+    processes = list(getattr(pool, "_processes", {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in processes:
+        if p.is_alive():
+            p.terminate()
+    for p in processes:
+        p.join(timeout=5)
+
+
+class DaskExecutor:
+    """Submit the runs to a Dask distributed scheduler.
+
+    Parameters
+    ----------
+    scheduler : str
+        Address of a running scheduler, e.g. ``tcp://10.0.0.5:8786``.
+    """
+
+    def __init__(self, scheduler: str) -> None:
+        try:
+            import distributed  # noqa: F401
+        except ImportError:
+            raise ConfigError("--executor dask needs Dask: pip install 'physherd[dask]'") from None
+        if not scheduler:
+            raise ConfigError("--executor dask needs --scheduler ADDRESS")
+        self.scheduler = scheduler
+
+    def map(self, tasks: Sequence[RunTask]) -> Iterator[RunOutcome]:
+        """Yield each task's outcome as it finishes."""
+        if not tasks:
+            return
+        from distributed import Client, as_completed
+
+        try:
+            client = Client(self.scheduler, timeout="10s")
+        except (OSError, TimeoutError) as exc:
+            raise ConfigError(f"cannot reach the Dask scheduler {self.scheduler}: {exc}") from None
+        try:
+            futures = client.map(execute, list(tasks), key=[f"physherd-{t.name}" for t in tasks],
+                                 pure=False)
+            names = {f.key: t.name for f, t in zip(futures, tasks)}
+            for f in as_completed(futures):
+                try:
+                    yield f.result()
+                except Exception as exc:  # the worker died or could not unpickle the task
+                    yield RunOutcome(names[f.key], False, {},
+                                     f"dask worker failed: {type(exc).__name__}: {exc}")
+        finally:
+            client.close()
+
+
+def make_executor(kind: str, jobs: int = 1, scheduler: str | None = None
+                  ) -> SerialExecutor | LocalExecutor | DaskExecutor:
+    """The executor ``kind`` names (``"local"`` with ``jobs == 1`` runs in-process)."""
+    if kind == "local":
+        if scheduler:
+            raise ConfigError("--scheduler is only used with --executor dask")
+        return SerialExecutor() if jobs == 1 else LocalExecutor(jobs)
+    if kind == "dask":
+        return DaskExecutor(scheduler or "")
+    raise ConfigError(f"--executor must be one of {', '.join(EXECUTORS)}; got {kind!r}")

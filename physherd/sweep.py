@@ -1,0 +1,260 @@
+"""Parameter sweeps: a grid of runs, one atomic folder per run, resumable.
+
+A sweep is the Cartesian product of herd models, evader counts m, herder
+counts n, seeds, backends and assignment methods over a base scenario
+(Table 2 of the paper is ``inverse,exponential,mix`` x ``10..300`` x
+``3..6``).  Every combination is one run written to its own folder
+``DIR/<model>_m<M>_n<N>_seed<S>_<backend>[_<assignment>]``.
+
+A run is first written into a hidden temporary sibling folder and then
+renamed into place with :func:`os.rename` (atomic on POSIX), so a run folder
+is there whole or not at all.  A run counts as done iff its folder holds a
+``metrics.json`` that parses and says ``"complete": true``; running the same
+sweep again skips the done runs and runs only what is missing.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import socket
+import traceback
+import uuid
+from dataclasses import dataclass, field
+from itertools import product
+from pathlib import Path
+from typing import Any, Iterable, Sequence
+
+from .errors import ConfigError
+from .runner import METRICS_FILE
+from .scenario import Scenario
+
+__all__ = [
+    "RunTask",
+    "RunOutcome",
+    "parse_list",
+    "parse_ints",
+    "parse_seeds",
+    "run_name",
+    "expand_grid",
+    "is_done",
+    "pending",
+    "clean_stale",
+    "execute",
+    "FAILURES_FILE",
+]
+
+#: Written into the sweep folder: the failures of the last invocation.
+FAILURES_FILE = "failures.json"
+
+_TMP_MARK = ".tmp-"
+
+
+@dataclass(frozen=True)
+class RunTask:
+    """One run of a sweep: where it goes and the scenario that makes it.
+
+    Attributes
+    ----------
+    name : str
+        Folder name of the run (:func:`run_name`).
+    out : str
+        The sweep folder; the run goes to ``out/name``.
+    scenario : dict
+        ``Scenario.to_dict()`` of the run (plain data, so it pickles and
+        travels to remote workers unchanged).
+    trajectory : bool
+        Also keep ``trajectory.npz``.
+    """
+
+    name: str
+    out: str
+    scenario: dict[str, Any]
+    trajectory: bool = False
+
+    @property
+    def folder(self) -> Path:
+        """The run's final folder."""
+        return Path(self.out) / self.name
+
+    @property
+    def cost(self) -> float:
+        """A rough relative cost (used to start the longest runs first)."""
+        s = self.scenario
+        return s["herd"]["count"] * (1.0 + 0.1 * s["herders"]["count"]) * s["duration"]
+
+
+@dataclass
+class RunOutcome:
+    """What happened to one run.
+
+    Attributes
+    ----------
+    name : str
+        The run's folder name.
+    ok : bool
+        True if the run finished and its folder is in place.
+    metrics : dict
+        Its ``metrics.json`` (empty on an exception).
+    error : str or None
+        Why it failed (a one-line reason, traceback in ``detail``).
+    detail : str
+        Traceback of an exception, if any.
+    """
+
+    name: str
+    ok: bool
+    metrics: dict[str, Any] = field(default_factory=dict)
+    error: str | None = None
+    detail: str = ""
+
+
+def parse_list(text: str, what: str) -> list[str]:
+    """A comma-separated list of names, e.g. ``"inverse,mix"``."""
+    items = [t.strip() for t in str(text).split(",")]
+    if not items or any(not t for t in items):
+        raise ConfigError(f"{what} must be a comma-separated list, got {text!r}")
+    return list(dict.fromkeys(items))
+
+
+def parse_ints(text: str, what: str, minimum: int = 0) -> list[int]:
+    """Integers as ``"0,2,5"``, ranges ``"0-4"`` (inclusive), or a mix ``"0-2,7"``."""
+    out: list[int] = []
+    for item in parse_list(text, what):
+        lo, sep, hi = item.partition("-")
+        try:
+            if sep:
+                a, b = int(lo), int(hi)
+                if b < a:
+                    raise ConfigError(f"{what}: empty range {item!r}")
+                out.extend(range(a, b + 1))
+            else:
+                out.append(int(item))
+        except ValueError:
+            raise ConfigError(f"{what} must be integers like 0,2,5 or ranges like 0-4; "
+                              f"got {item!r}") from None
+    bad = [v for v in out if v < minimum]
+    if bad:
+        raise ConfigError(f"{what} must be >= {minimum}, got {bad[0]}")
+    return list(dict.fromkeys(out))
+
+
+def parse_seeds(text: str) -> list[int]:
+    """Seeds as ``"0-4"`` or ``"0,2,5"`` (or both, ``"0-2,9"``)."""
+    return parse_ints(text, "--seeds", minimum=0)
+
+
+def run_name(s: Scenario) -> str:
+    """``<model>_m<M>_n<N>_seed<S>_<backend>``, plus ``_<assignment>`` if not the paper's."""
+    name = f"{s.herd.model}_m{s.herd.count}_n{s.herders.count}_seed{s.seed}_{s.backend}"
+    if s.controller.assignment != "paper":
+        name += f"_{s.controller.assignment}"
+    return name
+
+
+def expand_grid(base: Scenario, out: str | Path, *, models: Sequence[str],
+                evaders: Sequence[int], herders: Sequence[int], seeds: Sequence[int],
+                backends: Sequence[str], assignments: Sequence[str] = ("paper",),
+                trajectory: bool = False) -> list[RunTask]:
+    """Every combination of the lists as one :class:`RunTask` over ``base``.
+
+    Raises
+    ------
+    ConfigError
+        If a combination is not a valid scenario (unknown model or backend, ...).
+    """
+    tasks = []
+    for backend, assignment, model, m, n, seed in product(backends, assignments, models,
+                                                          evaders, herders, seeds):
+        s = base.replace({"backend": backend, "controller.assignment": assignment,
+                          "herd.model": model, "herd.count": m, "herders.count": n,
+                          "seed": seed})
+        tasks.append(RunTask(run_name(s), str(out), s.to_dict(), trajectory))
+    names = [t.name for t in tasks]
+    if len(set(names)) != len(names):
+        raise ConfigError("the sweep's lists repeat a combination")
+    return tasks
+
+
+def read_metrics(folder: str | Path) -> dict[str, Any] | None:
+    """The run's ``metrics.json`` if it is complete, else None."""
+    try:
+        data = json.loads((Path(folder) / METRICS_FILE).read_text())
+    except (OSError, ValueError):
+        return None
+    if not isinstance(data, dict) or data.get("complete") is not True or "L_mu" not in data:
+        return None
+    return data
+
+
+def is_done(task: RunTask) -> bool:
+    """True iff the run's folder exists with a complete ``metrics.json``."""
+    return read_metrics(task.folder) is not None
+
+
+def pending(tasks: Iterable[RunTask]) -> list[RunTask]:
+    """The tasks not done yet, longest first (better load balance over workers)."""
+    return sorted((t for t in tasks if not is_done(t)), key=lambda t: -t.cost)
+
+
+def _tmp_prefix(name: str) -> str:
+    return f".{name}{_TMP_MARK}{socket.gethostname()}-"
+
+
+def clean_stale(out: str | Path) -> int:
+    """Remove temporary run folders left by killed processes of this host.
+
+    A temporary folder is stale when the process id in its name is no longer
+    alive.  Returns the number removed.
+    """
+    root = Path(out)
+    if not root.is_dir():
+        return 0
+    host = socket.gethostname()
+    removed = 0
+    for p in root.glob(f".*{_TMP_MARK}{host}-*"):
+        pid_text = p.name.rsplit(f"{host}-", 1)[1].split("-", 1)[0]
+        try:
+            pid = int(pid_text)
+            os.kill(pid, 0)
+            continue  # still running
+        except ProcessLookupError:
+            pass
+        except (ValueError, PermissionError):
+            continue
+        shutil.rmtree(p, ignore_errors=True)
+        removed += 1
+    return removed
+
+
+def execute(task: RunTask) -> RunOutcome:
+    """Run one task into its folder atomically; never raises.
+
+    Runs into ``out/.<name>.tmp-<host>-<pid>-<random>`` and renames that to
+    ``out/<name>`` when the run is complete.  An exception or an incomplete
+    run (non-finite state) leaves no run folder and is reported as a failed
+    :class:`RunOutcome`.  Sets the process's thread pools to one thread.
+    """
+    from .runner import run_to_folder
+    from .runtime import limit_threads
+
+    tmp = Path(task.out) / f"{_tmp_prefix(task.name)}{os.getpid()}-{uuid.uuid4().hex[:8]}"
+    try:
+        limit_threads(1)
+        scenario = Scenario.from_dict(task.scenario, source=task.name)
+        result = run_to_folder(scenario, tmp, trajectory=task.trajectory)
+        if not result.complete:
+            return RunOutcome(task.name, False, result.metrics, result.error or "incomplete")
+        try:
+            os.rename(tmp, task.folder)
+        except OSError:
+            if read_metrics(task.folder) is None:  # not a concurrent finisher: a real error
+                raise
+        return RunOutcome(task.name, True, result.metrics)
+    except Exception as exc:  # a failing run must not kill the sweep
+        return RunOutcome(task.name, False, {}, f"{type(exc).__name__}: {exc}",
+                          traceback.format_exc())
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp, ignore_errors=True)
