@@ -17,7 +17,10 @@ folder atomically and never raises, so one failing run cannot stop the others.
 from __future__ import annotations
 
 import multiprocessing
+import os
 import signal
+import threading
+import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Iterator, Sequence
 
@@ -38,11 +41,19 @@ class SerialExecutor:
             yield execute(task)
 
 
-def _worker_init() -> None:
+def _exit_with_parent(parent: int) -> None:
+    while True:
+        time.sleep(1.0)
+        if os.getppid() != parent:  # the sweep was killed: do not linger as an orphan
+            os._exit(1)
+
+
+def _worker_init(parent: int) -> None:
     from .runtime import limit_threads
 
     # the parent decides what an interrupt means; workers are terminated by it
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    threading.Thread(target=_exit_with_parent, args=(parent,), daemon=True).start()
     limit_threads(1)
 
 
@@ -60,7 +71,8 @@ class LocalExecutor:
     the parent's thread pools) and ignore SIGINT: on Ctrl-C or SIGTERM the
     parent cancels the queued runs and terminates the workers, whose
     unfinished runs leave only temporary folders behind (removed by the next
-    sweep).  Finished runs are already in place.
+    sweep).  Finished runs are already in place.  A worker whose parent was
+    killed outright exits within a second.
     """
 
     def __init__(self, jobs: int) -> None:
@@ -74,7 +86,7 @@ class LocalExecutor:
             return
         pool = ProcessPoolExecutor(max_workers=min(self.jobs, len(tasks)),
                                    mp_context=multiprocessing.get_context("spawn"),
-                                   initializer=_worker_init)
+                                   initializer=_worker_init, initargs=(os.getpid(),))
         finished = False
         try:
             futures = {pool.submit(execute, t): t for t in tasks}
@@ -155,6 +167,8 @@ def make_executor(kind: str, jobs: int = 1, scheduler: str | None = None
     if kind == "local":
         if scheduler:
             raise ConfigError("--scheduler is only used with --executor dask")
+        if jobs < 1:
+            raise ConfigError(f"--jobs must be >= 1, got {jobs}")
         return SerialExecutor() if jobs == 1 else LocalExecutor(jobs)
     if kind == "dask":
         return DaskExecutor(scheduler or "")

@@ -124,16 +124,13 @@ def parse_ints(text: str, what: str, minimum: int = 0) -> list[int]:
     for item in parse_list(text, what):
         lo, sep, hi = item.partition("-")
         try:
-            if sep:
-                a, b = int(lo), int(hi)
-                if b < a:
-                    raise ConfigError(f"{what}: empty range {item!r}")
-                out.extend(range(a, b + 1))
-            else:
-                out.append(int(item))
+            a, b = (int(lo), int(hi)) if sep else (int(item), int(item))
         except ValueError:
             raise ConfigError(f"{what} must be integers like 0,2,5 or ranges like 0-4; "
                               f"got {item!r}") from None
+        if b < a:
+            raise ConfigError(f"{what}: empty range {item!r}")
+        out.extend(range(a, b + 1))
     bad = [v for v in out if v < minimum]
     if bad:
         raise ConfigError(f"{what} must be >= {minimum}, got {bad[0]}")

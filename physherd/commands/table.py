@@ -1,2 +1,37 @@
-"""stub"""
-def register(sub): pass
+"""``physherd table``: the paper's Table 2 from a sweep folder, beside the paper's values."""
+
+from __future__ import annotations
+
+import argparse
+
+__all__ = ["register", "cmd_table"]
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("table", help="Table 2 from a sweep folder, beside the paper's",
+                       description="Build the paper's Table 2 (L_mu | L_sigma in the paper's "
+                                   "units, coloured by Definition 1) from the metrics.json "
+                                   "files under DIR, with the published values and a count of "
+                                   "the cells whose colour agrees. No simulation is run.")
+    p.add_argument("dirs", nargs="+", metavar="DIR", help="sweep folder(s)")
+    p.add_argument("--format", choices=("markdown", "csv", "html"), default="markdown")
+    p.add_argument("--compare", action="store_true",
+                   help="one markdown table with the groups (e.g. assignments) side by side")
+    p.add_argument("--paper-failures", action="store_true",
+                   help="with --compare: only the cells the paper colours yellow or red")
+    p.add_argument("--out", metavar="FILE", help="write to FILE instead of stdout")
+    p.set_defaults(func=cmd_table)
+
+
+def cmd_table(args: argparse.Namespace) -> int:
+    from ..io import atomic_write
+    from ..table import compare, group_runs, load_runs, render
+
+    runs = [r for d in args.dirs for r in load_runs(d)]
+    groups = group_runs(runs)
+    text = compare(groups, args.paper_failures) if args.compare else render(groups, args.format)
+    if args.out:
+        atomic_write(args.out, lambda fh: fh.write(text.encode("utf-8")))
+    else:
+        print(text, end="")
+    return 0

@@ -1,0 +1,352 @@
+"""Table 2 of the paper from a sweep's ``metrics.json`` files.
+
+The runs of a sweep folder are grouped by everything in their scenario except
+the grid's own fields (model, m, n, seed): one group per backend, assignment
+method and any other difference of the base scenario.  Each group gives the
+paper's Table 2 layout: one block per herd type, rows m (evaders), columns n
+(herders), each cell the mean (± sample standard deviation over seeds) of
+L_mu | L_sigma in the paper's units (10 m, (10 m)^2; Eq. 14), Definition 1's
+colour of those means, and the paper's published value and colour beside it
+(:data:`physherd.paper.TABLE2`), with a count of the cells whose colour agrees.
+
+Formats: ``markdown`` (colours as 🟢 🟡 🔴), ``csv`` (one row per cell) and
+``html`` (coloured cell backgrounds).
+"""
+
+from __future__ import annotations
+
+import csv
+import html
+import io
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Iterable
+
+import numpy as np
+
+from .errors import ConfigError
+from .metrics import classify
+from .paper import TABLE2
+from .runner import METRICS_FILE
+from .scenario import HERD_MODELS, Scenario
+
+__all__ = ["Cell", "Group", "load_runs", "group_runs", "render", "compare", "FORMATS"]
+
+FORMATS = ("markdown", "csv", "html")
+
+_GRID_KEYS = {"seed", "herd.model", "herd.count", "herders.count"}
+_DOT = {"green": "🟢", "yellow": "🟡", "red": "🔴"}
+_BG = {"green": "#c8e6c9", "yellow": "#fff59d", "red": "#ef9a9a"}
+
+
+@dataclass
+class Cell:
+    """One (model, m, n) cell: the runs over seeds and the paper's value.
+
+    Attributes
+    ----------
+    model : str
+    m, n : int
+        Evaders and herders.
+    seeds : list of int
+    L_mu, L_sigma : list of float
+        Per-seed metrics in the paper's units (10 m, (10 m)^2).
+    red_L_mu, yellow_L_sigma : float
+        Definition 1's cut-offs the runs used.
+    """
+
+    model: str
+    m: int
+    n: int
+    seeds: list[int] = field(default_factory=list)
+    L_mu: list[float] = field(default_factory=list)
+    L_sigma: list[float] = field(default_factory=list)
+    red_L_mu: float = 0.6
+    yellow_L_sigma: float = 1.0
+
+    @staticmethod
+    def _stats(values: list[float]) -> tuple[float, float]:
+        a = np.asarray(values, dtype=float)
+        return float(a.mean()), float(a.std(ddof=1)) if len(a) > 1 else 0.0
+
+    @property
+    def mu(self) -> tuple[float, float]:
+        """Mean and spread (sample std) of L_mu over the seeds [10 m]."""
+        return self._stats(self.L_mu)
+
+    @property
+    def sigma(self) -> tuple[float, float]:
+        """Mean and spread (sample std) of L_sigma over the seeds [(10 m)^2]."""
+        return self._stats(self.L_sigma)
+
+    @property
+    def colour(self) -> str:
+        """Definition 1's colour of the mean metrics."""
+        return classify(self.mu[0], self.sigma[0], self.red_L_mu, self.yellow_L_sigma)
+
+    @property
+    def seed_colours(self) -> dict[str, int]:
+        """How many seeds gave each colour."""
+        out = {"green": 0, "yellow": 0, "red": 0}
+        for a, b in zip(self.L_mu, self.L_sigma):
+            out[classify(a, b, self.red_L_mu, self.yellow_L_sigma)] += 1
+        return out
+
+    @property
+    def paper(self) -> tuple[float, float, str] | None:
+        """The paper's (L_mu, L_sigma, colour), or None if Table 2 has no such cell."""
+        return TABLE2.get(self.model, {}).get((self.m, self.n))
+
+    @property
+    def agrees(self) -> bool | None:
+        """Whether the colour matches the paper's (None without a paper value)."""
+        p = self.paper
+        return None if p is None else p[2] == self.colour
+
+
+@dataclass
+class Group:
+    """The cells of runs that share every scenario parameter but the grid's.
+
+    Attributes
+    ----------
+    label : str
+        ``backend, assignment`` and any other differences from the defaults.
+    cells : dict
+        ``(model, m, n) -> Cell``.
+    """
+
+    label: str
+    cells: dict[tuple[str, int, int], Cell] = field(default_factory=dict)
+
+    def agreement(self) -> tuple[int, int]:
+        """(cells whose colour agrees with the paper, cells that have a paper value)."""
+        flags = [c.agrees for c in self.cells.values() if c.agrees is not None]
+        return sum(flags), len(flags)
+
+    def models(self) -> list[str]:
+        """The herd models present, in the paper's order."""
+        present = {k[0] for k in self.cells}
+        return [m for m in HERD_MODELS if m in present]
+
+
+def load_runs(folder: str | Path) -> list[dict[str, Any]]:
+    """Every complete ``metrics.json`` under ``folder`` (hidden folders skipped).
+
+    Raises
+    ------
+    ConfigError
+        If ``folder`` is not a folder or holds no complete run.
+    """
+    root = Path(folder)
+    if not root.is_dir():
+        raise ConfigError(f"not a folder: {root}")
+    runs = []
+    for path in sorted(root.rglob(METRICS_FILE)):
+        if any(part.startswith(".") for part in path.relative_to(root).parts):
+            continue
+        try:
+            data = json.loads(path.read_text())
+        except (OSError, ValueError):
+            continue
+        if isinstance(data, dict) and data.get("complete") is True and "scenario" in data:
+            runs.append(data)
+    if not runs:
+        raise ConfigError(f"no complete runs (metrics.json) under {root}")
+    return runs
+
+
+def _flatten(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k, v in d.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict):
+            out.update(_flatten(v, f"{key}."))
+        else:
+            out[key] = v
+    return out
+
+
+def _label(flat: dict[str, Any], defaults: dict[str, Any]) -> str:
+    head = f"{flat.get('backend')}, assignment {flat.get('controller.assignment', 'paper')}"
+    diffs = [f"{k}={json.dumps(v)}" for k, v in sorted(flat.items())
+             if k not in _GRID_KEYS | {"backend", "controller.assignment"}
+             and defaults.get(k) != v]
+    return head + (f" ({', '.join(diffs)})" if diffs else "")
+
+
+def group_runs(runs: Iterable[dict[str, Any]]) -> list[Group]:
+    """Group runs into tables (see the module docstring), ordered by label."""
+    defaults = _flatten(Scenario().to_dict())
+    groups: dict[str, Group] = {}
+    for r in runs:
+        flat = _flatten(r["scenario"])
+        label = _label(flat, defaults)
+        g = groups.setdefault(label, Group(label))
+        key = (flat["herd.model"], int(flat["herd.count"]), int(flat["herders.count"]))
+        cell = g.cells.setdefault(key, Cell(*key, red_L_mu=flat.get("metrics.red_L_mu", 0.6),
+                                            yellow_L_sigma=flat.get("metrics.yellow_L_sigma", 1.0)))
+        cell.seeds.append(int(flat["seed"]))
+        cell.L_mu.append(float(r["L_mu_paper"]))
+        cell.L_sigma.append(float(r["L_sigma_paper"]))
+    return [groups[k] for k in sorted(groups)]
+
+
+def _pm(mean: float, spread: float, seeds: int) -> str:
+    return f"{mean:.2e}" + (f" ± {spread:.1e}" if seeds > 1 else "")
+
+
+def _value(c: Cell, sep: str = " | ") -> str:
+    return f"{_pm(*c.mu, len(c.seeds))}{sep}{_pm(*c.sigma, len(c.seeds))}"
+
+
+def _paper_value(c: Cell, sep: str = " | ") -> str:
+    p = c.paper
+    return "" if p is None else f"{p[0]:.2e}{sep}{p[1]:.2e}"
+
+
+def _axes(g: Group, model: str) -> tuple[list[int], list[int]]:
+    ms = sorted({k[1] for k in g.cells if k[0] == model})
+    ns = sorted({k[2] for k in g.cells if k[0] == model})
+    return ms, ns
+
+
+def _agreement_line(g: Group) -> str:
+    a, b = g.agreement()
+    parts = []
+    for model in g.models():
+        flags = [c.agrees for k, c in g.cells.items() if k[0] == model and c.agrees is not None]
+        parts.append(f"{model} {sum(flags)}/{len(flags)}")
+    return f"Colour agrees with the paper in {a} of {b} cells ({', '.join(parts)})."
+
+
+def _markdown(groups: list[Group]) -> str:
+    out = []
+    for g in groups:
+        seeds = sorted({s for c in g.cells.values() for s in c.seeds})
+        out.append(f"## {g.label}\n")
+        out.append(f"Seeds {', '.join(map(str, seeds))}. Each cell: L_mu \\| L_sigma in the "
+                   "paper's units (10 m \\| (10 m)^2), mean ± sample std over seeds, "
+                   "Definition 1's colour of the means; below it the paper's value.\n")
+        for model in g.models():
+            ms, ns = _axes(g, model)
+            out.append(f"### {model.capitalize()}\n")
+            out.append("| m \\ n | " + " | ".join(str(n) for n in ns) + " |")
+            out.append("|---:|" + "---|" * len(ns))
+            for m in ms:
+                row = []
+                for n in ns:
+                    c = g.cells.get((model, m, n))
+                    if c is None:
+                        row.append("")
+                        continue
+                    text = f"{_DOT[c.colour]} {_value(c, ' &#124; ')}"
+                    if len(c.seeds) > 1:
+                        sc = c.seed_colours
+                        text += f" ({sc['green']}/{sc['yellow']}/{sc['red']} g/y/r)"
+                    if c.paper is not None:
+                        mark = "" if c.agrees else " ✗"
+                        text += f"<br>paper {_DOT[c.paper[2]]} {_paper_value(c, ' &#124; ')}{mark}"
+                    row.append(text)
+                out.append(f"| **{m}** | " + " | ".join(row) + " |")
+            out.append("")
+        out.append(_agreement_line(g) + "\n")
+    return "\n".join(out)
+
+
+_CSV_HEADER = ["group", "model", "m", "n", "seeds", "L_mu_mean", "L_mu_std", "L_sigma_mean",
+               "L_sigma_std", "colour", "green_seeds", "yellow_seeds", "red_seeds",
+               "paper_L_mu", "paper_L_sigma", "paper_colour", "agrees"]
+
+
+def _csv(groups: list[Group]) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(_CSV_HEADER)
+    for g in groups:
+        for key in sorted(g.cells, key=lambda k: (HERD_MODELS.index(k[0]), k[1], k[2])):
+            c = g.cells[key]
+            p = c.paper or ("", "", "")
+            sc = c.seed_colours
+            w.writerow([g.label, c.model, c.m, c.n, len(c.seeds), repr(c.mu[0]), repr(c.mu[1]),
+                        repr(c.sigma[0]), repr(c.sigma[1]), c.colour, sc["green"], sc["yellow"],
+                        sc["red"], p[0], p[1], p[2],
+                        "" if c.agrees is None else str(c.agrees).lower()])
+    return buf.getvalue()
+
+
+def _html(groups: list[Group]) -> str:
+    e = html.escape
+    out = ["<!DOCTYPE html>", '<html><head><meta charset="utf-8"><title>physherd: Table 2</title>',
+           "<style>table{border-collapse:collapse;margin-bottom:1em}td,th{border:1px solid #999;"
+           "padding:4px 8px;font:13px monospace;text-align:center}small{color:#333}</style>",
+           "</head><body>"]
+    for g in groups:
+        out.append(f"<h2>{e(g.label)}</h2>")
+        for model in g.models():
+            ms, ns = _axes(g, model)
+            out.append(f"<h3>{e(model.capitalize())}</h3><table><tr><th>m \\ n</th>"
+                       + "".join(f"<th>{n}</th>" for n in ns) + "</tr>")
+            for m in ms:
+                out.append(f"<tr><th>{m}</th>")
+                for n in ns:
+                    c = g.cells.get((model, m, n))
+                    if c is None:
+                        out.append("<td></td>")
+                        continue
+                    paper = ""
+                    if c.paper is not None:
+                        paper = (f'<br><small style="background:{_BG[c.paper[2]]}">paper '
+                                 f"{e(_paper_value(c))}</small>")
+                    out.append(f'<td style="background:{_BG[c.colour]}">{e(_value(c))}{paper}</td>')
+                out.append("</tr>")
+            out.append("</table>")
+        out.append(f"<p>{e(_agreement_line(g))}</p>")
+    out.append("</body></html>")
+    return "\n".join(out) + "\n"
+
+
+def render(groups: list[Group], fmt: str = "markdown") -> str:
+    """The tables of ``groups`` as ``markdown``, ``csv`` or ``html`` text."""
+    if fmt == "markdown":
+        return _markdown(groups)
+    if fmt == "csv":
+        return _csv(groups)
+    if fmt == "html":
+        return _html(groups)
+    raise ConfigError(f"--format must be one of {', '.join(FORMATS)}; got {fmt!r}")
+
+
+def compare(groups: list[Group], paper_failures_only: bool = False) -> str:
+    """A markdown table with the groups side by side, one row per shared cell.
+
+    Parameters
+    ----------
+    groups : list of Group
+        At least two groups (e.g. two assignment methods).
+    paper_failures_only : bool
+        Keep only the cells the paper colours yellow or red.
+    """
+    if len(groups) < 2:
+        raise ConfigError("--compare needs runs of at least two groups (e.g. two assignments)")
+    keys = set.intersection(*(set(g.cells) for g in groups))
+    if paper_failures_only:
+        keys = {k for k in keys if TABLE2.get(k[0], {}).get(k[1:], (0, 0, "green"))[2] != "green"}
+    keys_sorted = sorted(keys, key=lambda k: (HERD_MODELS.index(k[0]), k[1], k[2]))
+    out = ["| model | m | n | paper | " + " | ".join(g.label for g in groups) + " |",
+           "|---|---:|---:|---|" + "---|" * len(groups)]
+    for k in keys_sorted:
+        cells = [g.cells[k] for g in groups]
+        c0 = cells[0]
+        paper = "" if c0.paper is None else f"{_DOT[c0.paper[2]]} {_paper_value(c0, ' &#124; ')}"
+        out.append(f"| {k[0]} | {k[1]} | {k[2]} | {paper} | "
+                   + " | ".join(f"{_DOT[c.colour]} {_value(c, ' &#124; ')}" for c in cells) + " |")
+    counts = []
+    for g in groups:
+        colours = [g.cells[k].colour for k in keys_sorted]
+        counts.append(f"{g.label}: {colours.count('green')} green, {colours.count('yellow')} "
+                      f"yellow, {colours.count('red')} red")
+    out.append("")
+    out.append(f"Over these {len(keys_sorted)} cells: " + "; ".join(counts) + ".")
+    return "\n".join(out) + "\n"
