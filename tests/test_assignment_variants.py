@@ -1,0 +1,61 @@
+"""The temporally consistent assignment (controller.assignment = "consistent")."""
+
+import numpy as np
+import pytest
+
+from controllers.assignment import DynamicAssignment
+from controllers.assignment_variants import ConsistentAssignment, _lloyd, make_assignment
+from controllers.herding import HerdingController
+from physherd.errors import ConfigError
+from physherd.scenario import ControllerSpec, Scenario
+from physherd.simulation import Simulation
+
+
+def herd(seed, m=80):
+    return np.random.default_rng(seed).normal(0.0, 10.0, (m, 2))
+
+
+def test_first_call_is_the_papers_assignment():
+    x = herd(1)
+    a = ConsistentAssignment(4).assign(x, np.random.default_rng(7))
+    b = DynamicAssignment(4).assign(x, np.random.default_rng(7))
+    assert np.array_equal(a.controlled, b.controlled) and np.allclose(a.centres, b.centres)
+
+
+def test_warm_start_is_stable_under_translation_and_small_motion():
+    x = herd(2)
+    ca = ConsistentAssignment(3)
+    rng = np.random.default_rng(0)
+    first = ca.assign(x, rng)
+    state = rng.bit_generator.state
+    moved = x + np.array([5.0, -3.0]) + 1e-3 * np.random.default_rng(9).standard_normal(x.shape)
+    for _ in range(5):
+        again = ca.assign(moved, rng)
+        assert np.array_equal(np.sort(again.controlled), np.sort(first.controlled))
+    assert rng.bit_generator.state == state  # warm periods draw nothing from the run's rng
+
+
+def test_lloyd_converges_to_kmeans_fixed_point_and_reseeds_empty_clusters():
+    pts = np.array([[0.0, 0.0], [0.0, 1.0], [10.0, 0.0], [10.0, 1.0]])
+    labels, c = _lloyd(pts, np.array([[1.0, 0.0], [9.0, 0.0]]), 20)
+    assert labels.tolist() == [0, 0, 1, 1] and np.allclose(c, [[0, 0.5], [10, 0.5]])
+    labels, c = _lloyd(pts, np.array([[0.0, 0.5], [100.0, 100.0]]), 20)
+    assert sorted(np.bincount(labels, minlength=2)) == [2, 2]  # the empty one was re-seeded
+
+
+def test_scenario_selects_the_method_and_rejects_unknown():
+    assert isinstance(make_assignment("paper", 3), DynamicAssignment)
+    ctl = HerdingController(ControllerSpec(assignment="consistent"), 3, 4.0)
+    assert isinstance(ctl.assignment, ConsistentAssignment)
+    assert ControllerSpec().assignment == "paper"
+    with pytest.raises(ConfigError, match="controller.assignment must be one of"):
+        ControllerSpec(assignment="greedy")
+
+
+def test_consistent_runs_are_deterministic_and_differ_from_the_paper():
+    s = Scenario(duration=6.0).replace({"herd.count": 60, "herders.count": 3,
+                                        "controller.assignment": "consistent"})
+    a, b = Simulation(s).run().metrics, Simulation(s).run().metrics
+    assert a["L_mu"] == b["L_mu"] and a["L_sigma"] == b["L_sigma"]
+    p = Simulation(s.replace({"controller.assignment": "paper"})).run().metrics
+    assert p["L_mu"] != a["L_mu"]
