@@ -7,9 +7,12 @@
 * ``"consistent"`` — :class:`ConsistentAssignment`: the same hull and the same
   furthest-vertex rule, but the clusters are warm-started from the previous
   period's centres (moved with the herd's centroid) and refined by a few
-  Lloyd iterations.  The clustering then evolves continuously with the herd,
-  the controlled set changes only when the hull really changes, and the
-  herders are not sent back and forth by the clustering's randomness.
+  Lloyd iterations, and each cluster keeps its controlled evader while that
+  one is still nearly the furthest (hysteresis on Eq. 13).  The clustering
+  then evolves continuously with the herd, the controlled set changes only
+  when the hull really changes, and the herders are not sent back and forth
+  between the two nearly equidistant ends of a cluster or by the
+  clustering's randomness.
 """
 
 from __future__ import annotations
@@ -66,6 +69,10 @@ class ConsistentAssignment:
         KMeans restarts of the cold start (first period, or when p changes).
     iterations : int
         Lloyd iterations per period from the warm start.
+    hysteresis : float
+        A cluster keeps last period's controlled evader while that evader is
+        still one of its hull vertices and at least this fraction of the
+        furthest vertex's distance from the centre (1 = Eq. 13 exactly).
 
     Attributes
     ----------
@@ -73,14 +80,19 @@ class ConsistentAssignment:
         Cluster centres of the last period [m].
     centroid_ : ndarray, shape (2,) or None
         Herd centroid of the last period [m].
+    controlled_ : ndarray of int or None
+        The evaders controlled in the last period.
     """
 
-    def __init__(self, n_herders: int, n_init: int = 1, iterations: int = 10) -> None:
+    def __init__(self, n_herders: int, n_init: int = 1, iterations: int = 10,
+                 hysteresis: float = 0.9) -> None:
         self.n_herders = n_herders
         self.n_init = n_init
         self.iterations = iterations
+        self.hysteresis = hysteresis
         self.centres_: np.ndarray | None = None
         self.centroid_: np.ndarray | None = None
+        self.controlled_: np.ndarray | None = None
 
     def assign(self, x: np.ndarray, rng: np.random.Generator) -> Assignment:
         """Assign the evaders to control for the herd positions ``x`` (m, 2).
@@ -100,9 +112,27 @@ class ConsistentAssignment:
         else:
             labels, centres = _kmeans(pts, p, self.n_init, int(rng.integers(2**31 - 1)))
         self.centres_, self.centroid_ = centres, centroid
-        rows = furthest_per_cluster(pts, labels, centres)
+        rows = self._keep_previous(hull, pts, labels, centres,
+                                   furthest_per_cluster(pts, labels, centres))
+        self.controlled_ = hull[rows]
         return Assignment(hull=hull, labels=labels.astype(np.intp), centres=centres,
-                          controlled=hull[rows])
+                          controlled=self.controlled_)
+
+    def _keep_previous(self, hull: np.ndarray, pts: np.ndarray, labels: np.ndarray,
+                       centres: np.ndarray, rows: np.ndarray) -> np.ndarray:
+        """Hysteresis on Eq. 13: a cluster keeps last period's controlled evader while it
+        is still one of its hull vertices within ``hysteresis`` of the furthest distance."""
+        if self.controlled_ is None or self.hysteresis >= 1.0:
+            return rows
+        dist = np.linalg.norm(pts - centres[labels], axis=1)
+        was = np.isin(hull, self.controlled_)
+        rows = rows.copy()
+        for k, row in enumerate(rows):  # one entry per cluster (p <= n herders)
+            cand = np.flatnonzero(was & (labels == labels[row])
+                                  & (dist >= self.hysteresis * dist[row]))
+            if len(cand):
+                rows[k] = cand[np.argmax(dist[cand])]
+        return rows
 
 
 #: ``controller.assignment`` name -> assignment class.

@@ -59,3 +59,16 @@ def test_consistent_runs_are_deterministic_and_differ_from_the_paper():
     assert a["L_mu"] == b["L_mu"] and a["L_sigma"] == b["L_sigma"]
     p = Simulation(s.replace({"controller.assignment": "paper"})).run().metrics
     assert p["L_mu"] != a["L_mu"]
+
+
+def test_hysteresis_keeps_a_nearly_furthest_controlled_evader():
+    pts = np.array([[1.0, 0.0], [0.0, 0.95], [-0.5, 0.0], [0.0, -0.2]])
+    hull, labels, centres = np.arange(4), np.zeros(4, dtype=int), np.zeros((1, 2))
+    furthest = np.array([0])
+    ca = ConsistentAssignment(1)
+    ca.controlled_ = np.array([1])   # 0.95 of the furthest distance: kept
+    assert ca._keep_previous(hull, pts, labels, centres, furthest).tolist() == [1]
+    ca.controlled_ = np.array([2])   # 0.5 of it: Eq. 13's furthest vertex instead
+    assert ca._keep_previous(hull, pts, labels, centres, furthest).tolist() == [0]
+    ca.controlled_, ca.hysteresis = np.array([1]), 1.0
+    assert ca._keep_previous(hull, pts, labels, centres, furthest).tolist() == [0]

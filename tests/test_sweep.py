@@ -46,6 +46,15 @@ def stamps(out):
             for p in run_folders(out)}
 
 
+def wait_for_runs(proc, out, count, timeout=240):
+    """Poll until ``count`` run folders exist in ``out`` (or the process ended)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and proc.poll() is None:
+        if out.is_dir() and len(run_folders(out)) >= count:
+            return
+        time.sleep(0.05)
+
+
 def test_parse_seeds():
     assert parse_seeds("0-4") == [0, 1, 2, 3, 4]
     assert parse_seeds("0,2,5") == [0, 2, 5]
@@ -99,11 +108,7 @@ def test_killed_sweep_resumes_without_repeating_finished_runs(tmp_path):
             "--duration", "12"]
     proc = subprocess.Popen([sys.executable, "-m", "physherd", "sweep", *grid, "--jobs", "1",
                              "--out", str(out), "--quiet"])
-    deadline = time.monotonic() + 240
-    while time.monotonic() < deadline and proc.poll() is None:
-        if out.is_dir() and len(run_folders(out)) >= 2:
-            break
-        time.sleep(0.05)
+    wait_for_runs(proc, out, 2)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     finished = stamps(out)
@@ -126,11 +131,7 @@ def test_sigint_stops_a_parallel_sweep_and_it_resumes(tmp_path):
     grid = ["--models", "inverse", "--evaders", "20,30,40", "--herders", "3,4", "--duration", "12"]
     proc = subprocess.Popen([sys.executable, "-m", "physherd", "sweep", *grid, "--jobs", "2",
                              "--out", str(out), "--quiet"], stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 240
-    while time.monotonic() < deadline and proc.poll() is None:
-        if out.is_dir() and len(run_folders(out)) >= 1:
-            break
-        time.sleep(0.05)
+    wait_for_runs(proc, out, 1)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     finished = stamps(out)
