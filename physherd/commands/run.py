@@ -12,6 +12,7 @@ from typing import Any
 from ..errors import ConfigError
 from ..progress import ProgressBar
 from ..scenario import BACKENDS, HERD_MODELS, Scenario, load_scenario
+from .render import add_video_arguments, video_settings_from_args
 
 __all__ = ["register", "scenario_from_args", "add_scenario_arguments"]
 
@@ -84,6 +85,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--no-trajectory", action="store_true", help="write metrics.json only")
     p.add_argument("--json", action="store_true", help="print metrics.json to stdout")
     p.add_argument("--quiet", action="store_true", help="no summary, no progress bar")
+    p.add_argument("--video", metavar="PATH.mp4",
+                   help="render an MP4 video while simulating (see the video flags)")
+    add_video_arguments(p)
     p.set_defaults(func=cmd_run)
 
 
@@ -118,22 +122,43 @@ def cmd_run(args: argparse.Namespace) -> int:
         raise ConfigError(f"--record-every must be >= 1, got {args.record_every}")
     check_gains(s.controller.F, s.controller.H)
     out = ensure_dir(args.out or default_out(s))
+    video = None
+    if args.video:
+        from ..render.renderer import LiveVideo
+
+        video = LiveVideo(s, args.video, video_settings_from_args(args),
+                          record_every=args.record_every, float32=args.float32)
+        if video.error:
+            print(f"physherd run: warning: {video.error}; simulating without video",
+                  file=sys.stderr)
     bar = ProgressBar(s.steps, label="physherd run", enabled=None if not args.quiet else False)
 
     def on_step(k: int, obs: Any, cmd: Any) -> None:
-        if k % 25 == 0 or k == s.steps:
+        if video is not None:
+            video.on_step(k, obs, cmd)
+        if bar.enabled and (k % 25 == 0 or k == s.steps):
             bar.update(k, f"t={obs.t:6.1f} s")
 
-    with stop_on_signals() as should_stop:
-        result = run_to_folder(s, out, trajectory=not args.no_trajectory,
-                               record_every=args.record_every, float32=args.float32,
-                               on_step=on_step if bar.enabled else None,
-                               should_stop=should_stop)
+    try:
+        with stop_on_signals() as should_stop:
+            result = run_to_folder(s, out, trajectory=not args.no_trajectory,
+                                   record_every=args.record_every, float32=args.float32,
+                                   on_step=on_step if bar.enabled or video else None,
+                                   should_stop=should_stop)
+    except BaseException:
+        if video is not None and video.renderer is not None:
+            video.abort()
+        raise
     bar.close()
+    frames = video.close() if video is not None else 0
     if args.json:
         print(json.dumps(result.metrics, indent=2))
     elif not args.quiet:
         print(summary(result.metrics, s, out))
+    if video is not None and not video.error and not args.quiet and not args.json:
+        print(f"  video   = {args.video} ({frames} frames)")
+    if video is not None and video.error:
+        raise ConfigError(f"{video.error}; the run's results are saved in {out}/")
     if not result.complete:
         print(f"physherd run: {result.error}; partial results saved in {out}", file=sys.stderr)
         return 130 if result.error and result.error.startswith("stopped") else 1

@@ -1,0 +1,82 @@
+"""``physherd render``: a video or paper-style figures of a saved run, without simulating."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ..errors import ConfigError
+
+__all__ = ["register", "add_video_arguments", "video_settings_from_args"]
+
+
+def add_video_arguments(p: argparse.ArgumentParser) -> None:
+    """The video flags shared by ``run --video`` and ``render --video``."""
+    g = p.add_argument_group("video")
+    g.add_argument("--speed", type=float, default=10.0, metavar="X",
+                   help="simulated seconds per second of video (default 10: 400 s -> 40 s)")
+    g.add_argument("--fps", type=float, default=25.0, help="frames per second (default 25)")
+    g.add_argument("--size", default="1280x720", metavar="WxH",
+                   help="frame size in pixels (default 1280x720)")
+    g.add_argument("--trail", type=float, default=10.0, metavar="SECONDS",
+                   help="trail length in simulated seconds (default 10; 0 = none)")
+    g.add_argument("--camera", choices=("fit", "follow"), default="fit",
+                   help="fit: one view of the whole scene (default); follow: follow the herd")
+    g.add_argument("--codec", choices=("mp4v", "h264"), default="mp4v",
+                   help="mp4v (OpenCV, default) or h264 (plays in browsers; needs PyAV)")
+
+
+def video_settings_from_args(args: argparse.Namespace):  # -> VideoSettings
+    """The :class:`~physherd.render.settings.VideoSettings` the flags describe."""
+    from ..render.settings import VideoSettings, parse_size
+
+    return VideoSettings(speed=args.speed, fps=args.fps, size=parse_size(args.size),
+                         trail=args.trail, camera=args.camera, codec=args.codec)
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("render", help="render a saved run: MP4 video or PNG figures",
+                       description="Render a run saved by 'physherd run --out DIR' without "
+                                   "simulating it again: an MP4 video, the paper's Fig. 2/3-"
+                                   "style trajectory figure, or Fig. 1's four assignment panels.")
+    p.add_argument("dir", metavar="DIR", help="results folder of 'physherd run'")
+    p.add_argument("--video", metavar="PATH.mp4", help="write an MP4 video")
+    p.add_argument("--figure", metavar="PATH.png", help="write the trajectory figure")
+    p.add_argument("--assignment-figure", metavar="PATH.png",
+                   help="write the four panels of the dynamic assignment at --time")
+    p.add_argument("--time", type=float, default=0.0, metavar="T",
+                   help="instant of --assignment-figure in seconds (default 0)")
+    add_video_arguments(p)
+    p.set_defaults(func=cmd_render)
+
+
+def cmd_render(args: argparse.Namespace) -> int:
+    from ..render.instant import load_run
+
+    if not (args.video or args.figure or args.assignment_figure):
+        raise ConfigError("nothing to render: give --video, --figure and/or --assignment-figure")
+    settings = video_settings_from_args(args) if args.video else None
+    for flag, path in (("--figure", args.figure), ("--assignment-figure", args.assignment_figure)):
+        if path and not str(path).lower().endswith(".png"):
+            raise ConfigError(f"{flag} path {path} must end in .png")
+    run = load_run(args.dir)
+    if args.video:
+        from ..render.renderer import render_run
+        from ..render.video import open_video
+
+        frames = render_run(run, open_video(args.video, settings), settings)
+        print(f"wrote {args.video}: {frames} frames, {settings.size[0]}x{settings.size[1]}, "
+              f"{frames / settings.fps:.1f} s at {settings.fps:g} fps ({settings.codec})")
+    if args.figure:
+        from ..render.figures import trajectory_figure
+
+        trajectory_figure(run, args.figure)
+        print(f"wrote {args.figure}")
+    if args.assignment_figure:
+        from ..render.figures import assignment_figure
+
+        t = assignment_figure(run, args.assignment_figure, args.time)
+        print(f"wrote {args.assignment_figure} (t = {t:g} s)")
+    if not run.complete:
+        print(f"physherd render: note: the run in {args.dir} is incomplete", file=sys.stderr)
+    return 0

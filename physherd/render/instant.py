@@ -1,0 +1,167 @@
+"""One instant of a run as the renderer sees it, live or from ``trajectory.npz``.
+
+Rendering during a run and rendering the saved run afterwards go through the
+same :class:`Instant`: built from the simulation's observation and command
+(:func:`instant_from_step`) or from the recorded arrays (:meth:`SavedRun.instant`).
+Both carry exactly the recorded values, so both give the same frames.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import ConfigError
+from ..observation import Command, Observation
+from ..scenario import Scenario
+
+__all__ = ["Instant", "instant_from_step", "SavedRun", "load_run"]
+
+
+@dataclass(frozen=True)
+class Instant:
+    """Positions and dynamic assignment at one instant.
+
+    Attributes
+    ----------
+    t : float
+        Time [s].
+    evaders : ndarray, shape (m, 2)
+        Evader positions [m].
+    herders : ndarray, shape (n, 2)
+        Herder positions [m].
+    reference : ndarray, shape (2,)
+        x*(t) [m].
+    hull : ndarray of int, shape (h,)
+        Evader indices of the convex-hull vertices (Eq. 11).
+    labels : ndarray of int, shape (h,)
+        KMeans cluster of each hull vertex (Eq. 12).
+    centres : ndarray, shape (p, 2)
+        KMeans centres [m].
+    controlled : ndarray of int, shape (p,)
+        The controlled evaders (Eq. 13).
+    """
+
+    t: float
+    evaders: np.ndarray
+    herders: np.ndarray
+    reference: np.ndarray
+    hull: np.ndarray
+    labels: np.ndarray
+    centres: np.ndarray
+    controlled: np.ndarray
+
+
+def instant_from_step(obs: Observation, cmd: Command, dtype: Any = np.float64) -> Instant:
+    """The instant a simulation step shows, positions stored as ``dtype`` (as recorded).
+
+    Parameters
+    ----------
+    obs : Observation
+        What was observed at the instant.
+    cmd : Command
+        The command computed from it (its assignment).
+    dtype : numpy dtype
+        The recorder's storage type of positions (float32 for ``--float32``).
+    """
+    a = cmd.assignment
+    return Instant(
+        t=float(obs.t),
+        evaders=np.asarray(obs.evaders, dtype=dtype).astype(np.float64),
+        herders=np.asarray(obs.herders, dtype=dtype).astype(np.float64),
+        reference=np.asarray(obs.reference, dtype=np.float64).copy(),
+        hull=np.asarray(a.hull, dtype=np.int32).astype(np.intp),
+        labels=np.asarray(a.labels, dtype=np.int32).astype(np.intp),
+        centres=np.asarray(a.centres, dtype=np.float64).copy(),
+        controlled=np.asarray(a.controlled, dtype=np.int32).astype(np.intp),
+    )
+
+
+class SavedRun:
+    """A run saved by ``physherd run``: its scenario and recorded instants.
+
+    Parameters
+    ----------
+    arrays : dict of ndarray
+        The contents of ``trajectory.npz`` (layout in :mod:`physherd.recorder`).
+
+    Attributes
+    ----------
+    scenario : Scenario
+        The scenario that made the run.
+    t : ndarray, shape (K,)
+        Recorded times [s].
+    evader_models : ndarray of int, shape (m,)
+        0 = Inverse, 1 = Exponential.
+    complete : bool
+        False if the run stopped early.
+    """
+
+    def __init__(self, arrays: dict[str, np.ndarray]) -> None:
+        self.arrays = arrays
+        self.scenario = Scenario.from_dict(json.loads(str(arrays["scenario"])),
+                                           source="trajectory.npz")
+        self.t = np.asarray(arrays["t"], dtype=np.float64)
+        self.evader_models = np.asarray(arrays["evader_models"], dtype=np.intp)
+        self.complete = bool(arrays["complete"]) if "complete" in arrays else True
+        self._offsets = np.asarray(arrays["hull_offsets"])
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    def instant(self, k: int) -> Instant:
+        """Recorded instant ``k`` (0-based)."""
+        a = self.arrays
+        lo, hi = int(self._offsets[k]), int(self._offsets[k + 1])
+        controlled = np.asarray(a["controlled"][k])
+        centres = np.asarray(a["centres"][k], dtype=np.float64)
+        return Instant(
+            t=float(self.t[k]),
+            evaders=np.asarray(a["evaders"][k], dtype=np.float64),
+            herders=np.asarray(a["herders"][k], dtype=np.float64),
+            reference=np.asarray(a["reference"][k], dtype=np.float64),
+            hull=np.asarray(a["hull_vertices"][lo:hi]).astype(np.intp),
+            labels=np.asarray(a["hull_labels"][lo:hi]).astype(np.intp),
+            centres=centres[np.isfinite(centres[:, 0])],
+            controlled=controlled[controlled >= 0].astype(np.intp),
+        )
+
+    def nearest(self, t: float) -> int:
+        """Index of the recorded instant nearest to time ``t`` (the earlier on a tie)."""
+        k = int(np.searchsorted(self.t, t))
+        if k >= len(self.t):
+            return len(self.t) - 1
+        if k > 0 and t - self.t[k - 1] <= self.t[k] - t:
+            return k - 1
+        return k
+
+
+def load_run(folder: str | Path) -> SavedRun:
+    """Load ``folder/trajectory.npz`` written by ``physherd run --out folder``.
+
+    Raises
+    ------
+    ConfigError
+        If the folder has no readable trajectory (e.g. a ``--no-trajectory`` run).
+    """
+    path = Path(folder) / "trajectory.npz"
+    if not path.is_file():
+        raise ConfigError(f"{path} not found: render needs a run saved by "
+                          "'physherd run --out DIR' (without --no-trajectory)")
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            arrays = {k: z[k] for k in z.files}
+    except (OSError, ValueError) as exc:
+        raise ConfigError(f"cannot read {path}: {exc}") from None
+    missing = {"t", "evaders", "herders", "reference", "controlled", "centres",
+               "hull_offsets", "hull_vertices", "hull_labels", "evader_models",
+               "scenario"} - set(arrays)
+    if missing:
+        raise ConfigError(f"{path} lacks {', '.join(sorted(missing))}")
+    if len(arrays["t"]) == 0:
+        raise ConfigError(f"{path} holds no recorded instant")
+    return SavedRun(arrays)

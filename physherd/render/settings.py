@@ -1,0 +1,108 @@
+"""Video settings: frame size, timing, trails, camera and codec.
+
+Frame timing: a video shows ``speed`` simulated seconds per second of video at
+``fps`` frames per second, so frame k shows the recorded instant nearest to
+``t_k = k * speed / fps`` (ties go to the earlier instant).  The default,
+10 simulated seconds per video second at 25 fps, turns the paper's 400 s run
+into a 40 s video of 1001 frames.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..errors import ConfigError
+
+__all__ = ["VideoSettings", "CAMERAS", "CODECS", "VIDEO_SUFFIXES", "parse_size", "frame_count",
+           "check_video_path", "TIME_SLACK"]
+
+CAMERAS = ("fit", "follow")
+CODECS = ("mp4v", "h264")
+VIDEO_SUFFIXES = (".mp4",)
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    """``"1280x720"`` -> ``(1280, 720)``; raises ConfigError on anything else."""
+    w, sep, h = text.lower().partition("x")
+    try:
+        if not sep:
+            raise ValueError
+        size = (int(w), int(h))
+    except ValueError:
+        raise ConfigError(f"--size must be WIDTHxHEIGHT, e.g. 1280x720; got {text!r}") from None
+    return size
+
+
+#: Slack [s] when comparing a frame's time with the last instant of a run.
+TIME_SLACK = 1e-6
+
+
+def frame_count(duration: float, speed: float, fps: float) -> int:
+    """Frames of a video of a run that ends at ``duration`` [s]: every ``t_k <= duration``."""
+    k = int(math.floor((duration + TIME_SLACK) * fps / speed))
+    while (k + 1) * speed / fps <= duration + TIME_SLACK:
+        k += 1
+    while k > 0 and k * speed / fps > duration + TIME_SLACK:
+        k -= 1
+    return k + 1
+
+
+@dataclass(frozen=True)
+class VideoSettings:
+    """How to render a run into a video.
+
+    Parameters
+    ----------
+    speed : float
+        Simulated seconds per second of video.
+    fps : float
+        Frames per second of the video.
+    size : (int, int)
+        Frame width and height [pixels], both even, at least 320x180.
+    trail : float
+        Length of the trails behind evaders and herders [simulated s]; 0 = none.
+    camera : {"fit", "follow"}
+        ``"fit"``: one fixed view of the whole scene (the herders' circle, the
+        initial herd and the reference's path); ``"follow"``: the view follows
+        and zooms on the herd and its herders.
+    codec : {"mp4v", "h264"}
+        ``"mp4v"`` (MPEG-4 Part 2, OpenCV, always available) or ``"h264"``
+        (plays in web browsers; needs PyAV, ``pip install "physherd[h264]"``).
+    """
+
+    speed: float = 10.0
+    fps: float = 25.0
+    size: tuple[int, int] = (1280, 720)
+    trail: float = 10.0
+    camera: str = "fit"
+    codec: str = "mp4v"
+
+    def __post_init__(self) -> None:
+        for name in ("speed", "fps"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ConfigError(f"--{name} must be a number > 0, got {v!r}")
+        if not (isinstance(self.trail, (int, float)) and math.isfinite(self.trail)
+                and self.trail >= 0):
+            raise ConfigError(f"--trail must be a number >= 0, got {self.trail!r}")
+        w, h = self.size
+        if w < 320 or h < 180 or w % 2 or h % 2:
+            raise ConfigError(f"--size must be even and at least 320x180, got {w}x{h}")
+        if self.camera not in CAMERAS:
+            raise ConfigError(f"--camera must be one of {', '.join(CAMERAS)}; got {self.camera!r}")
+        if self.codec not in CODECS:
+            raise ConfigError(f"--codec must be one of {', '.join(CODECS)}; got {self.codec!r}")
+
+    def frame_time(self, k: int) -> float:
+        """The simulated time frame ``k`` shows [s]."""
+        return k * self.speed / self.fps
+
+
+def check_video_path(path: str | Path) -> Path:
+    """The video path, if its name ends in ``.mp4``; raises ConfigError otherwise."""
+    p = Path(path)
+    if p.suffix.lower() not in VIDEO_SUFFIXES:
+        raise ConfigError(f"video path {p} must end in {', '.join(VIDEO_SUFFIXES)}")
+    return p

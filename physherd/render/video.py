@@ -1,0 +1,175 @@
+"""Writing frames to an MP4 file: OpenCV's 'mp4v', or H.264 through PyAV.
+
+Both writers encode into a hidden temporary file beside the destination and
+rename it into place on :meth:`~VideoFile.close`, so a video path holds a
+whole video or nothing.  The temporary file is created when the writer is
+opened, so an unwritable path fails at once, before any frame is drawn.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+from typing import Any, Protocol
+
+import cv2
+import numpy as np
+
+from ..errors import ConfigError
+from .settings import check_video_path
+
+__all__ = ["FrameSink", "FrameList", "VideoFile", "open_video"]
+
+
+class FrameSink(Protocol):
+    """Where rendered frames go."""
+
+    def write(self, frame: np.ndarray) -> None:
+        """Append one BGR ``uint8`` frame."""
+
+    def close(self) -> None:
+        """Finish the output."""
+
+
+class FrameList:
+    """A sink that keeps the frames in memory (tests, notebooks).
+
+    Attributes
+    ----------
+    frames : list of ndarray
+        The frames written, in order.
+    """
+
+    def __init__(self) -> None:
+        self.frames: list[np.ndarray] = []
+
+    def write(self, frame: np.ndarray) -> None:
+        """Keep a copy of ``frame``."""
+        self.frames.append(frame.copy())
+
+    def close(self) -> None:
+        """Nothing to finish."""
+
+
+class _CvWriter:
+    def __init__(self, path: str, fps: float, size: tuple[int, int]) -> None:
+        self.writer = cv2.VideoWriter(path, cv2.VideoWriter_fourcc(*"mp4v"), float(fps), size)
+        if not self.writer.isOpened():
+            raise ConfigError(f"OpenCV cannot write an mp4v video to {path}")
+
+    def write(self, frame: np.ndarray) -> None:
+        self.writer.write(frame)
+
+    def close(self) -> None:
+        self.writer.release()
+
+
+class _AvWriter:
+    def __init__(self, path: str, fps: float, size: tuple[int, int], crf: int) -> None:
+        try:
+            import av
+        except ImportError:
+            raise ConfigError("--codec h264 needs PyAV: pip install 'physherd[h264]' "
+                              "(or pip install av); --codec mp4v needs nothing more") from None
+        from fractions import Fraction
+        self.av = av
+        self.container = av.open(path, mode="w")
+        rate = Fraction(fps).limit_denominator(1001)
+        self.stream = self.container.add_stream("libx264", rate=rate)
+        self.stream.width, self.stream.height = size
+        self.stream.pix_fmt = "yuv420p"
+        self.stream.options = {"crf": str(crf), "preset": "medium"}
+
+    def write(self, frame: np.ndarray) -> None:
+        vf = self.av.VideoFrame.from_ndarray(frame, format="bgr24")
+        for packet in self.stream.encode(vf):
+            self.container.mux(packet)
+
+    def close(self) -> None:
+        for packet in self.stream.encode():
+            self.container.mux(packet)
+        self.container.close()
+
+
+class VideoFile:
+    """An MP4 video being written, moved into place when closed.
+
+    Parameters
+    ----------
+    path : path
+        Destination, ending in ``.mp4``.
+    fps : float
+        Frames per second.
+    size : (int, int)
+        Frame width and height [pixels].
+    codec : {"mp4v", "h264"}
+        Encoder: OpenCV's MPEG-4 Part 2, or libx264 through PyAV.
+    crf : int
+        H.264 quality (lower is better and bigger; 23 is x264's default).
+
+    Raises
+    ------
+    ConfigError
+        If the folder is missing or unwritable, or PyAV is missing for h264.
+    """
+
+    def __init__(self, path: str | Path, fps: float, size: tuple[int, int],
+                 codec: str = "mp4v", crf: int = 23) -> None:
+        self.path = check_video_path(path)
+        self.frames = 0
+        if self.path.is_dir():
+            raise ConfigError(f"video path {self.path} is a folder")
+        try:
+            fd, tmp = tempfile.mkstemp(prefix=f".{self.path.stem}.", suffix=".partial.mp4",
+                                       dir=self.path.parent if str(self.path.parent) else ".")
+            os.close(fd)
+        except OSError as exc:
+            raise ConfigError(f"cannot write video {self.path}: {exc.strerror or exc}") from None
+        self._tmp: str | None = tmp
+        try:
+            self._writer: Any = (_AvWriter(tmp, fps, size, crf) if codec == "h264"
+                                 else _CvWriter(tmp, fps, size))
+        except BaseException:
+            self._discard()
+            raise
+
+    def write(self, frame: np.ndarray) -> None:
+        """Encode one BGR ``uint8`` frame."""
+        self._writer.write(frame)
+        self.frames += 1
+
+    def close(self) -> None:
+        """Finish encoding and move the file into place."""
+        if self._tmp is None:
+            return
+        try:
+            self._writer.close()
+            os.chmod(self._tmp, 0o644)
+            os.replace(self._tmp, self.path)
+            self._tmp = None
+        except OSError as exc:
+            raise ConfigError(f"cannot write video {self.path}: {exc.strerror or exc}") from None
+        finally:
+            self._discard()
+
+    def abort(self) -> None:
+        """Stop without a video: the temporary file is removed."""
+        try:
+            self._writer.close()
+        except Exception:  # noqa: BLE001 - the file is being thrown away
+            pass
+        self._discard()
+
+    def _discard(self) -> None:
+        if self._tmp is not None:
+            try:
+                os.unlink(self._tmp)
+            except OSError:
+                pass
+            self._tmp = None
+
+
+def open_video(path: str | Path, settings: Any) -> VideoFile:
+    """A :class:`VideoFile` with the frame rate, size and codec of ``settings`` (VideoSettings)."""
+    return VideoFile(path, settings.fps, settings.size, settings.codec)
