@@ -88,6 +88,8 @@ class SavedRun:
     ----------
     arrays : dict of ndarray
         The contents of ``trajectory.npz`` (layout in :mod:`physherd.recorder`).
+    metrics : dict, optional
+        The run's ``metrics.json``, if there is one.
 
     Attributes
     ----------
@@ -101,8 +103,10 @@ class SavedRun:
         False if the run stopped early.
     """
 
-    def __init__(self, arrays: dict[str, np.ndarray]) -> None:
+    def __init__(self, arrays: dict[str, np.ndarray],
+                 metrics: dict[str, Any] | None = None) -> None:
         self.arrays = arrays
+        self.metrics = metrics
         self.scenario = Scenario.from_dict(json.loads(str(arrays["scenario"])),
                                            source="trajectory.npz")
         self.t = np.asarray(arrays["t"], dtype=np.float64)
@@ -164,4 +168,9 @@ def load_run(folder: str | Path) -> SavedRun:
         raise ConfigError(f"{path} lacks {', '.join(sorted(missing))}")
     if len(arrays["t"]) == 0:
         raise ConfigError(f"{path} holds no recorded instant")
-    return SavedRun(arrays)
+    metrics = None
+    try:
+        metrics = json.loads((Path(folder) / "metrics.json").read_text())
+    except (OSError, ValueError):
+        pass
+    return SavedRun(arrays, metrics)
