@@ -20,8 +20,9 @@ def add_video_arguments(p: argparse.ArgumentParser) -> None:
                    help="frame size in pixels (default 1280x720)")
     g.add_argument("--trail", type=float, default=10.0, metavar="SECONDS",
                    help="trail length in simulated seconds (default 10; 0 = none)")
-    g.add_argument("--camera", choices=("fit", "follow"), default="fit",
-                   help="fit: one view of the whole scene (default); follow: follow the herd")
+    g.add_argument("--camera", choices=("follow", "fit"), default="follow",
+                   help="follow: follow and zoom on the herd and its herders (default); "
+                        "fit: one fixed view of the whole scene")
     g.add_argument("--codec", choices=("mp4v", "h264"), default="mp4v",
                    help="mp4v (OpenCV, default) or h264 (plays in browsers; needs PyAV)")
 

@@ -76,7 +76,7 @@ class FrameDrawer:
         self.ui = ui = h / 720.0
         panel = min(int(round(300 * ui)) // 2 * 2, w // 2)
         self.viewport = (0, 0, w - panel, h)
-        self.r_evader = 4.0 * ui
+        self.r_evader = 3.0 * ui
         self.r_herder = 9.0 * ui
         self.font = 0.5 * ui
         self.thick = 1 if ui < 1.5 else 2
@@ -180,13 +180,13 @@ class FrameDrawer:
         cv2.circle(img, self._fx(p), int(round(self.r_evader * _ONE)), _c(colour), -1, _AA, _SHIFT)
 
     def _controlled(self, img: np.ndarray, p: tuple[float, float], colour) -> None:
-        a = (self.r_evader + 4.0 * self.ui)
+        a = self.r_evader + 3.0 * self.ui
         cv2.rectangle(img, self._fx((p[0] - a, p[1] - a)), self._fx((p[0] + a, p[1] + a)),
                       _c(colour), max(1, int(round(2 * self.ui))), _AA, _SHIFT)
 
     def _hull_vertex(self, img: np.ndarray, p: tuple[float, float], colour) -> None:
-        cv2.circle(img, self._fx(p), int(round((self.r_evader + 3.0 * self.ui) * _ONE)),
-                   _c(colour), max(1, int(round(1.5 * self.ui))), _AA, _SHIFT)
+        cv2.circle(img, self._fx(p), int(round((self.r_evader + 2.0 * self.ui) * _ONE)),
+                   _c(colour), 1, _AA, _SHIFT)
 
     def _centre(self, img: np.ndarray, p: tuple[float, float], colour) -> None:
         a = 5.0 * self.ui

@@ -64,9 +64,9 @@ class VideoSettings:
     trail : float
         Length of the trails behind evaders and herders [simulated s]; 0 = none.
     camera : {"fit", "follow"}
-        ``"fit"``: one fixed view of the whole scene (the herders' circle, the
-        initial herd and the reference's path); ``"follow"``: the view follows
-        and zooms on the herd and its herders.
+        ``"follow"`` (default): the view follows and zooms on the herd and its
+        herders; ``"fit"``: one fixed view of the whole scene (the herders'
+        circle, the initial herd and the reference's path).
     codec : {"mp4v", "h264"}
         ``"mp4v"`` (MPEG-4 Part 2, OpenCV, always available) or ``"h264"``
         (plays in web browsers; needs PyAV, ``pip install "physherd[h264]"``).
@@ -76,7 +76,7 @@ class VideoSettings:
     fps: float = 25.0
     size: tuple[int, int] = (1280, 720)
     trail: float = 10.0
-    camera: str = "fit"
+    camera: str = "follow"
     codec: str = "mp4v"
 
     def __post_init__(self) -> None:
