@@ -249,3 +249,23 @@ def test_settings_validation():
         VideoSettings(fps=float("nan"))
     assert VideoSettings().frame_time(1000) == 400.0
     assert frame_count(400.0, 10.0, 25.0) == 1001
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--video", "v.avi"], "must end in .mp4"),
+    (["--video", "v.mp4", "--fps", "-1"], "--fps must be a number > 0"),
+])
+def test_run_bad_video_flags_fail_before_simulating(tmp_path, capsys, monkeypatch, args, needle):
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", *SMALL, "--out", str(tmp_path / "r"), *args]) == 2
+    assert needle in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()
+
+
+def test_run_h264_without_pyav_fails_before_simulating(tmp_path, capsys, monkeypatch):
+    import sys
+    monkeypatch.setitem(sys.modules, "av", None)
+    assert main(["run", *SMALL, "--out", str(tmp_path / "r"), "--video",
+                 str(tmp_path / "v.mp4"), "--codec", "h264"]) == 2
+    assert "needs PyAV" in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()

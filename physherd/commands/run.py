@@ -121,13 +121,20 @@ def cmd_run(args: argparse.Namespace) -> int:
     if args.record_every < 1:
         raise ConfigError(f"--record-every must be >= 1, got {args.record_every}")
     check_gains(s.controller.F, s.controller.H)
-    out = ensure_dir(args.out or default_out(s))
     video = None
     if args.video:
         from ..render.renderer import LiveVideo
+        from ..render.settings import check_video_path
+        from ..render.video import require_codec
 
-        video = LiveVideo(s, args.video, video_settings_from_args(args),
-                          record_every=args.record_every, float32=args.float32)
+        settings = video_settings_from_args(args)
+        check_video_path(args.video)
+        require_codec(settings.codec)
+    out = ensure_dir(args.out or default_out(s))
+    if args.video:
+        # a video that cannot be written does not stop the run: its results come first
+        video = LiveVideo(s, args.video, settings, record_every=args.record_every,
+                          float32=args.float32)
         if video.error:
             print(f"physherd run: warning: {video.error}; simulating without video",
                   file=sys.stderr)
@@ -143,7 +150,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         with stop_on_signals() as should_stop:
             result = run_to_folder(s, out, trajectory=not args.no_trajectory,
                                    record_every=args.record_every, float32=args.float32,
-                                   on_step=on_step if bar.enabled or video else None,
+                                   on_step=on_step if bar.enabled or video is not None else None,
                                    should_stop=should_stop)
     except BaseException:
         if video is not None and video.renderer is not None:

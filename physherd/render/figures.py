@@ -56,6 +56,12 @@ def _title(run: SavedRun) -> str:
     return text
 
 
+def _metre_axes(ax: Any) -> None:
+    ax.grid(True, lw=0.4, alpha=0.5)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+
+
 def _assignment_marks(ax: Any, inst: Instant, size: float = 1.0) -> None:
     """Clusters in colour: squares for the controlled evaders, stars for the other hull vertices."""
     controlled = set(inst.controlled.tolist())
@@ -101,9 +107,7 @@ def _panel(ax: Any, run: SavedRun, k0: int, k1: int, show_assignment: bool) -> N
     ax.set_title(f"t in [{run.t[k0]:g}, {run.t[k1]:g}] s", fontsize=10)
     ax.set_aspect("equal", adjustable="datalim")
     ax.autoscale_view()
-    ax.grid(True, lw=0.4, alpha=0.5)
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
+    _metre_axes(ax)
 
 
 def trajectory_figure(run: SavedRun, path: str | Path) -> Path:
@@ -179,9 +183,7 @@ def assignment_figure(run: SavedRun, path: str | Path, time: float = 0.0) -> flo
         ax.set_xlim(c[0] - half, c[0] + half)
         ax.set_ylim(c[1] - half, c[1] + half)
         ax.set_aspect("equal", adjustable="box")
-        ax.grid(True, lw=0.4, alpha=0.5)
-        ax.set_xlabel("x [m]")
-        ax.set_ylabel("y [m]")
+        _metre_axes(ax)
     axes[0].scatter(x[:, 0], x[:, 1], s=14, c=ev_col, zorder=3)
     axes[1].scatter(x[:, 0], x[:, 1], s=14, c=[grey], zorder=3)
     axes[1].plot(hull[:, 0], hull[:, 1], "-", color=style.rgb01(style.HULL), lw=1.2)

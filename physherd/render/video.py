@@ -17,9 +17,9 @@ import cv2
 import numpy as np
 
 from ..errors import ConfigError
-from .settings import check_video_path
+from .settings import VideoSettings, check_video_path
 
-__all__ = ["FrameSink", "FrameList", "VideoFile", "open_video"]
+__all__ = ["FrameSink", "FrameList", "VideoFile", "open_video", "require_codec"]
 
 
 class FrameSink(Protocol):
@@ -65,14 +65,29 @@ class _CvWriter:
         self.writer.release()
 
 
+def require_codec(codec: str) -> Any:
+    """Check that ``codec`` can be written; returns the PyAV module for ``"h264"``.
+
+    Raises
+    ------
+    ConfigError
+        For ``"h264"`` without PyAV installed.
+    """
+    if codec != "h264":
+        return None
+    try:
+        import av
+    except ImportError:
+        raise ConfigError("--codec h264 needs PyAV: pip install 'physherd[h264]' "
+                          "(or pip install av); --codec mp4v needs nothing more") from None
+    return av
+
+
 class _AvWriter:
     def __init__(self, path: str, fps: float, size: tuple[int, int], crf: int) -> None:
-        try:
-            import av
-        except ImportError:
-            raise ConfigError("--codec h264 needs PyAV: pip install 'physherd[h264]' "
-                              "(or pip install av); --codec mp4v needs nothing more") from None
         from fractions import Fraction
+
+        av = require_codec("h264")
         self.av = av
         self.container = av.open(path, mode="w")
         rate = Fraction(fps).limit_denominator(1001)
@@ -170,6 +185,6 @@ class VideoFile:
             self._tmp = None
 
 
-def open_video(path: str | Path, settings: Any) -> VideoFile:
+def open_video(path: str | Path, settings: VideoSettings) -> VideoFile:
     """A :class:`VideoFile` with the frame rate, size and codec of ``settings`` (VideoSettings)."""
     return VideoFile(path, settings.fps, settings.size, settings.codec)
