@@ -269,3 +269,24 @@ def test_run_h264_without_pyav_fails_before_simulating(tmp_path, capsys, monkeyp
                  str(tmp_path / "v.mp4"), "--codec", "h264"]) == 2
     assert "needs PyAV" in capsys.readouterr().err
     assert not (tmp_path / "r").exists()
+
+
+def test_video_failing_mid_run_keeps_the_results(tmp_path, capsys, monkeypatch):
+    from physherd.render import video as video_mod
+
+    calls = {"n": 0}
+    real = video_mod._CvWriter.write
+
+    def failing(self, frame):
+        calls["n"] += 1
+        if calls["n"] > 5:
+            raise OSError(28, "No space left on device")
+        real(self, frame)
+
+    monkeypatch.setattr(video_mod._CvWriter, "write", failing)
+    out, v = tmp_path / "r", tmp_path / "v.mp4"
+    assert main(["run", *SMALL, "--out", str(out), "--video", str(v)]) == 2
+    err = capsys.readouterr().err
+    assert "No space left on device" in err and "results are saved" in err
+    assert (out / "metrics.json").is_file() and (out / "trajectory.npz").is_file()
+    assert not v.exists() and not list(tmp_path.glob(".v.*"))

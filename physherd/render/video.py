@@ -9,7 +9,9 @@ opened, so an unwritable path fails at once, before any frame is drawn.
 from __future__ import annotations
 
 import os
+import queue
 import tempfile
+import threading
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -107,8 +109,58 @@ class _AvWriter:
         self.container.close()
 
 
+class _EncoderThread:
+    """Runs an encoder in a worker thread, so encoding overlaps drawing and simulating.
+
+    OpenCV and PyAV release the GIL while they encode.  Frames are copied into
+    a few preallocated buffers (the caller may reuse its own at once); an
+    encoder error is raised at the next write or at close.
+    """
+
+    def __init__(self, writer: Any, shape: tuple[int, int, int], depth: int = 4) -> None:
+        self.writer = writer
+        self._free: queue.Queue[np.ndarray] = queue.Queue()
+        for _ in range(depth):
+            self._free.put(np.empty(shape, np.uint8))
+        self._work: queue.Queue[np.ndarray | None] = queue.Queue()
+        self._error: BaseException | None = None
+        self._thread = threading.Thread(target=self._run, name="physherd-video", daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        while True:
+            buf = self._work.get()
+            if buf is None:
+                return
+            if self._error is None:
+                try:
+                    self.writer.write(buf)
+                except BaseException as exc:  # noqa: BLE001 - re-raised in the caller's thread
+                    self._error = exc
+            self._free.put(buf)
+
+    def write(self, frame: np.ndarray) -> None:
+        self._raise()
+        buf = self._free.get()
+        np.copyto(buf, frame)
+        self._work.put(buf)
+
+    def close(self) -> None:
+        if self._thread.is_alive():
+            self._work.put(None)
+            self._thread.join()
+        self._raise()
+        self.writer.close()
+
+    def _raise(self) -> None:
+        if self._error is not None:
+            raise self._error
+
+
 class VideoFile:
     """An MP4 video being written, moved into place when closed.
+
+    Frames are encoded in a worker thread.
 
     Parameters
     ----------
@@ -143,8 +195,9 @@ class VideoFile:
             raise ConfigError(f"cannot write video {self.path}: {exc.strerror or exc}") from None
         self._tmp: str | None = tmp
         try:
-            self._writer: Any = (_AvWriter(tmp, fps, size, crf) if codec == "h264"
-                                 else _CvWriter(tmp, fps, size))
+            encoder = (_AvWriter(tmp, fps, size, crf) if codec == "h264"
+                       else _CvWriter(tmp, fps, size))
+            self._writer = _EncoderThread(encoder, (size[1], size[0], 3))
         except BaseException:
             self._discard()
             raise
