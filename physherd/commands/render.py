@@ -4,8 +4,12 @@ from __future__ import annotations
 
 import argparse
 import sys
+from typing import TYPE_CHECKING
 
 from ..errors import ConfigError
+
+if TYPE_CHECKING:
+    from ..render.settings import VideoSettings
 
 __all__ = ["register", "add_video_arguments", "video_settings_from_args"]
 
@@ -27,7 +31,7 @@ def add_video_arguments(p: argparse.ArgumentParser) -> None:
                    help="mp4v (OpenCV, default) or h264 (plays in browsers; needs PyAV)")
 
 
-def video_settings_from_args(args: argparse.Namespace):  # -> VideoSettings
+def video_settings_from_args(args: argparse.Namespace) -> "VideoSettings":
     """The :class:`~physherd.render.settings.VideoSettings` the flags describe."""
     from ..render.settings import VideoSettings, parse_size
 

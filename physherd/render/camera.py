@@ -43,7 +43,7 @@ class Camera:
     viewport: tuple[int, int, int, int]
 
     def to_pixel(self, points: np.ndarray) -> np.ndarray:
-        """World points ``(..., 2)`` [m] to pixel coordinates ``(..., 2)`` (float, x right, y down)."""
+        """World points ``(..., 2)`` [m] to pixels ``(..., 2)`` (float; x right, y down)."""
         p = np.asarray(points, dtype=np.float64)
         x0, y0, w, h = self.viewport
         px = x0 + 0.5 * w + (p[..., 0] - self.center[0]) * self.scale
