@@ -71,9 +71,10 @@ def test_render_saved_run_video(saved_run, tmp_path):
     assert (w, h) == (480, 270)
 
 
-def test_herder_pixel_has_herder_colour(saved_run, tmp_path):
+@pytest.mark.parametrize("camera", ["follow", "fit"])
+def test_herder_pixel_has_herder_colour(saved_run, tmp_path, camera):
     run = load_run(saved_run)
-    settings = VideoSettings(speed=2.0, fps=5.0, size=(640, 360))
+    settings = VideoSettings(speed=2.0, fps=5.0, size=(640, 360), camera=camera)
     sink = FrameList()
     renderer = VideoRenderer(run.scenario, run.evader_models, settings, sink)
     cams = []

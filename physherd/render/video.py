@@ -91,7 +91,8 @@ class _AvWriter:
 
         av = require_codec("h264")
         self.av = av
-        self.container = av.open(path, mode="w")
+        # the index up front, so that browsers start playing before the download ends
+        self.container = av.open(path, mode="w", options={"movflags": "faststart"})
         rate = Fraction(fps).limit_denominator(1001)
         self.stream = self.container.add_stream("libx264", rate=rate)
         self.stream.width, self.stream.height = size
