@@ -173,7 +173,13 @@ class FrameDrawer:
         return img
 
     def _text(self, img: np.ndarray, text: str, x: float, y: float) -> None:
-        cv2.putText(img, text, (int(x), int(y)), _FONT, self.font, _c(style.TEXT), self.thick, _AA)
+        """One line of panel text, shrunk if needed to fit the panel's width."""
+        scale = self.font
+        room = img.shape[1] - x - 6 * self.ui
+        width = cv2.getTextSize(text, _FONT, scale, self.thick)[0][0]
+        if width > room > 0:
+            scale *= room / width
+        cv2.putText(img, text, (int(x), int(y)), _FONT, scale, _c(style.TEXT), self.thick, _AA)
 
     # ---------------------------------------------------------------- symbols
     def _evader(self, img: np.ndarray, p: tuple[float, float], colour) -> None:
@@ -297,7 +303,7 @@ class FrameDrawer:
             lmu = "L_mu so far = -"
             lmu2 = f"  (window from t = {s['window_start']:g} s)"
         lines = (f"t = {inst.t:7.1f} s", lmu, lmu2, f"|x_c - x*| = {s['error']:.3g} m",
-                 f"escaped: {s['escaped']} of {len(inst.evaders)} (> {s['escape_radius']:g} m)")
+                 f"escaped: {s['escaped']} of {len(inst.evaders)} (> {s['escape_radius']:g} m from x_c)")
         for text in lines:
             self._text(panel, text, x, y)
             y += self.line
