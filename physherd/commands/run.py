@@ -153,7 +153,7 @@ def cmd_run(args: argparse.Namespace) -> int:
                                    on_step=on_step if bar.enabled or video is not None else None,
                                    should_stop=should_stop)
     except BaseException:
-        if video is not None and video.renderer is not None:
+        if video is not None:
             video.abort()
         raise
     bar.close()

@@ -302,8 +302,9 @@ class FrameDrawer:
         else:
             lmu = "L_mu so far = -"
             lmu2 = f"  (window from t = {s['window_start']:g} s)"
-        lines = (f"t = {inst.t:7.1f} s", lmu, lmu2, f"|x_c - x*| = {s['error']:.3g} m",
-                 f"escaped: {s['escaped']} of {len(inst.evaders)} (> {s['escape_radius']:g} m from x_c)")
+        escaped = (f"escaped: {s['escaped']} of {len(inst.evaders)} "
+                   f"(> {s['escape_radius']:g} m from x_c)")
+        lines = (f"t = {inst.t:7.1f} s", lmu, lmu2, f"|x_c - x*| = {s['error']:.3g} m", escaped)
         for text in lines:
             self._text(panel, text, x, y)
             y += self.line
