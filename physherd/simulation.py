@@ -28,7 +28,7 @@ from .runtime import limit_threads
 from .scenario import Scenario
 from .worlds import World, make_world
 
-__all__ = ["Simulation", "RunResult", "initial_positions", "run_scenario"]
+__all__ = ["Simulation", "RunResult", "initial_positions", "initial_state", "run_scenario"]
 
 
 def initial_positions(scenario: Scenario, rng: np.random.Generator
@@ -47,6 +47,23 @@ def initial_positions(scenario: Scenario, rng: np.random.Generator
     angles = 2.0 * np.pi * np.arange(r.count) / r.count
     herders = np.asarray(r.center) + r.radius * np.column_stack([np.cos(angles), np.sin(angles)])
     return evaders, herders
+
+
+def initial_state(scenario: Scenario, rng: np.random.Generator
+                  ) -> tuple[np.ndarray, np.ndarray, Herd]:
+    """Every initial draw of a run, in its fixed order: positions, then the herd.
+
+    The single source of a run's draw order: :meth:`Simulation.reset` uses it,
+    and so does anything that needs a run's initial state without running it.
+
+    Returns
+    -------
+    evaders : ndarray, shape (m, 2)
+    herders : ndarray, shape (n, 2)
+    herd : Herd
+    """
+    evaders, herders = initial_positions(scenario, rng)
+    return evaders, herders, build_herd(scenario.herd, rng)
 
 
 @dataclass
@@ -104,8 +121,7 @@ class Simulation:
         """Draw the initial state from the seed; returns the first observation."""
         limit_threads(1)
         self.rng = np.random.default_rng(self.scenario.seed)
-        evaders, herders = initial_positions(self.scenario, self.rng)
-        self.herd: Herd = build_herd(self.scenario.herd, self.rng)
+        evaders, herders, self.herd = initial_state(self.scenario, self.rng)
         self.world.reset(evaders, herders, self.herd, self.rng)
         self.step_count = 0
         self.observation = self._observe()

@@ -17,10 +17,9 @@ from typing import Any
 import numpy as np
 
 from ..errors import ConfigError
-from ..evaders import build_herd
 from ..observation import Command, Observation
 from ..scenario import Scenario
-from ..simulation import initial_positions
+from ..simulation import initial_state
 from .frame import FrameDrawer
 from .history import History
 from .instant import Instant, SavedRun, instant_from_step
@@ -89,12 +88,11 @@ class VideoRenderer:
 def scenario_evader_models(scenario: Scenario) -> np.ndarray:
     """The evader models a run of ``scenario`` draws, without running it.
 
-    Replays the first draws of :meth:`Simulation.reset` (initial positions,
-    then the herd) from the scenario's seed.
+    Draws the run's initial state with :func:`~physherd.simulation.initial_state`,
+    the same function (and so the same draw order) :meth:`Simulation.reset` uses.
     """
-    rng = np.random.default_rng(scenario.seed)
-    initial_positions(scenario, rng)
-    return build_herd(scenario.herd, rng).model_ids.astype(np.intp)
+    _, _, herd = initial_state(scenario, np.random.default_rng(scenario.seed))
+    return herd.model_ids.astype(np.intp)
 
 
 def render_run(run: SavedRun, sink: FrameSink, settings: VideoSettings) -> int:
