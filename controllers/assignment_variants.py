@@ -13,6 +13,13 @@
   when the hull really changes, and the herders are not sent back and forth
   between the two nearly equidistant ends of a cluster or by the
   clustering's randomness.
+* ``"outlier"`` — :class:`OutlierAssignment`: the paper's hull and fresh
+  KMeans (Eqs. 11-12), but per cluster the hull vertex furthest from the
+  *herd's* centroid is controlled instead of the one furthest from the
+  cluster's centre (Eq. 13).  For an arc-shaped cluster of hull vertices
+  Eq. 13 picks one of the arc's two ends, next to the neighbouring cluster,
+  and flips between them; the vertex that sticks out furthest is the evader
+  about to escape, the one a herder should push back.
 """
 
 from __future__ import annotations
@@ -22,7 +29,7 @@ import numpy as np
 from .assignment import Assignment, DynamicAssignment, _kmeans, convex_hull_vertices, \
     furthest_per_cluster
 
-__all__ = ["ASSIGNMENTS", "ConsistentAssignment", "make_assignment"]
+__all__ = ["ASSIGNMENTS", "ConsistentAssignment", "OutlierAssignment", "make_assignment"]
 
 
 def _lloyd(pts: np.ndarray, centres: np.ndarray, iterations: int
@@ -135,11 +142,36 @@ class ConsistentAssignment:
         return rows
 
 
+class OutlierAssignment(DynamicAssignment):
+    """Hull + KMeans as in the paper, then per cluster the vertex furthest from the herd's centroid.
+
+    Parameters
+    ----------
+    n_herders : int
+        n, the upper bound on the clusters p.
+    n_init : int
+        KMeans restarts (scikit-learn ``n_init``).
+    """
+
+    def assign(self, x: np.ndarray, rng: np.random.Generator) -> Assignment:
+        """Assign the evaders to control for the herd positions ``x`` (m, 2).
+
+        Draws from ``rng`` exactly as the paper's assignment does.
+        """
+        a = super().assign(x, rng)
+        pts = x[a.hull]
+        centroid = np.broadcast_to(x.mean(axis=0), a.centres.shape)
+        rows = furthest_per_cluster(pts, a.labels, centroid)
+        return Assignment(hull=a.hull, labels=a.labels, centres=a.centres,
+                          controlled=a.hull[rows])
+
+
 #: ``controller.assignment`` name -> assignment class.
-ASSIGNMENTS = {"paper": DynamicAssignment, "consistent": ConsistentAssignment}
+ASSIGNMENTS = {"paper": DynamicAssignment, "consistent": ConsistentAssignment,
+               "outlier": OutlierAssignment}
 
 
 def make_assignment(name: str, n_herders: int, n_init: int = 1
-                    ) -> DynamicAssignment | ConsistentAssignment:
+                    ) -> DynamicAssignment | ConsistentAssignment | OutlierAssignment:
     """The assignment method ``name`` (one of :data:`ASSIGNMENTS`) for ``n_herders``."""
     return ASSIGNMENTS[name](n_herders, n_init)

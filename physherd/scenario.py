@@ -41,7 +41,7 @@ HERD_MODELS = ("inverse", "exponential", "mix")
 BACKENDS = ("kinematic",)
 CONTROLLER_MODELS = ("reduced", "full")
 #: Dynamic-assignment methods (controllers.assignment_variants.ASSIGNMENTS).
-ASSIGNMENTS = ("paper", "consistent")
+ASSIGNMENTS = ("paper", "consistent", "outlier")
 
 
 def _finite(name: str, value: Any, *, positive: bool = False, nonneg: bool = False) -> float:
@@ -243,10 +243,11 @@ class ControllerSpec:
         Add the reference's explicit time derivative (F xdot* + xddot*) to dh/dt.
     kmeans_n_init : int
         KMeans restarts per assignment (scikit-learn ``n_init``).
-    assignment : {"paper", "consistent"}
-        Dynamic-assignment method: ``"paper"`` (Algorithm 1 as published) or
-        ``"consistent"`` (warm-started, temporally consistent clustering; see
-        :mod:`controllers.assignment_variants`).
+    assignment : {"paper", "consistent", "outlier"}
+        Dynamic-assignment method: ``"paper"`` (Algorithm 1 as published),
+        ``"consistent"`` (warm-started, temporally consistent clustering) or
+        ``"outlier"`` (per cluster the vertex furthest from the herd's
+        centroid); see :mod:`controllers.assignment_variants`.
     """
 
     F: float = 0.25

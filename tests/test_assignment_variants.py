@@ -72,3 +72,18 @@ def test_hysteresis_keeps_a_nearly_furthest_controlled_evader():
     assert ca._keep_previous(hull, pts, labels, centres, furthest).tolist() == [0]
     ca.controlled_, ca.hysteresis = np.array([1]), 1.0
     assert ca._keep_previous(hull, pts, labels, centres, furthest).tolist() == [0]
+
+
+def test_outlier_controls_the_vertex_furthest_from_the_herd_centroid():
+    from controllers.assignment_variants import OutlierAssignment
+
+    x = herd(3, m=120)
+    r1, r2 = np.random.default_rng(5), np.random.default_rng(5)
+    o = OutlierAssignment(3).assign(x, r1)
+    p = DynamicAssignment(3).assign(x, r2)
+    assert np.array_equal(o.hull, p.hull) and np.array_equal(o.labels, p.labels)
+    assert r1.bit_generator.state == r2.bit_generator.state  # same draws as the paper's
+    dist = np.linalg.norm(x[o.hull] - x.mean(axis=0), axis=1)
+    expected = [o.hull[o.labels == k][np.argmax(dist[o.labels == k])] for k in range(3)]
+    assert o.controlled.tolist() == expected
+    assert ControllerSpec(assignment="outlier").assignment == "outlier"
