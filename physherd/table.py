@@ -225,8 +225,11 @@ def _markdown(groups: list[Group]) -> str:
     out = []
     for g in groups:
         seeds = sorted({s for c in g.cells.values() for s in c.seeds})
+        sizes = sorted({len(c.seeds) for c in g.cells.values()})
+        per_cell = ("in every cell" if len(sizes) == 1
+                    else f"with {sizes[0]}-{sizes[-1]} seeds per cell")
         out.append(f"## {g.label}\n")
-        out.append(f"Seeds {', '.join(map(str, seeds))}. Each cell: L_mu \\| L_sigma in the "
+        out.append(f"Seeds {', '.join(map(str, seeds))} {per_cell}. Each cell: L_mu \\| L_sigma in the "
                    "paper's units (10 m \\| (10 m)^2), mean ± sample std over seeds, "
                    "Definition 1's colour of the means; below it the paper's value.\n")
         for model in g.models():
