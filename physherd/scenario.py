@@ -33,13 +33,16 @@ __all__ = [
     "ReferenceSpec",
     "ControllerSpec",
     "MetricsSpec",
+    "PhysicsSpec",
     "Scenario",
     "load_scenario",
 ]
 
 HERD_MODELS = ("inverse", "exponential", "mix")
-BACKENDS = ("kinematic",)
+BACKENDS = ("physics", "kinematic")
 CONTROLLER_MODELS = ("reduced", "full")
+HERDER_MODES = ("dynamic", "kinematic")
+MODEL_RATES = ("period", "substep")
 
 
 def _finite(name: str, value: Any, *, positive: bool = False, nonneg: bool = False) -> float:
@@ -293,12 +296,121 @@ class MetricsSpec:
         _set(self, "yellow_L_sigma", _finite("metrics.yellow_L_sigma", self.yellow_L_sigma, positive=True))
 
 
+def _polyline(name: str, value: Any, *, minimum: int) -> tuple[tuple[float, float], ...]:
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__len__"):
+        raise ConfigError(f"{name} must be a list of [x, y] points, got {value!r}")
+    pts = tuple(_point(f"{name}[{i}]", v) for i, v in enumerate(value))
+    if pts and len(pts) < minimum:
+        raise ConfigError(f"{name} needs at least {minimum} points, got {len(pts)}")
+    return pts
+
+
+@dataclass(frozen=True)
+class PhysicsSpec:
+    """The physics world (pymunk): bodies, drag, contacts and walls.
+
+    Evaders and herders are rigid discs that do not rotate.  An evader's
+    behaviour velocity ``v_j* = sat(f_j(x, u), v_max)`` (Eq. 4) acts through a
+    viscous drag ``F_j = m_j (v_j* - v_j) / response_time``: with no contact its
+    velocity relaxes to the model's with that time constant.  Every speed is
+    clamped to its v_max after each physics sub-step.  The defaults are
+    sheep-sized evaders and a small ground robot.
+
+    Parameters
+    ----------
+    evader_radius : float
+        Disc radius of an evader [m] (0.4 m: a sheep seen from above).  0 means
+        a point body with no collision shape.
+    evader_mass : float
+        Evader mass [kg] (60 kg: an adult ewe).
+    evader_friction : float
+        Coulomb friction coefficient of evader contacts.
+    evader_elasticity : float
+        Restitution of evader contacts (0: no bounce).
+    response_time : float
+        Time constant of the evader drag toward the model's velocity [s].
+    model_rate : {"period", "substep"}
+        How often the behaviour model f(x, u) is evaluated: once per control
+        period T and held (the evaders' perception rate; cost of one model
+        evaluation per period), or at every physics sub-step (``substeps``
+        times the cost of the O(m^2) model).
+    herder_radius : float
+        Disc radius of a herder robot [m] (0 = no collision shape).
+    herder_mass : float
+        Herder mass [kg] (dynamic herders only).
+    herder_mode : {"dynamic", "kinematic"}
+        ``"dynamic"``: a herder is a body of mass ``herder_mass`` driven toward
+        its commanded velocity by a servo force
+        ``m (v_cmd - v) / herder_response_time``, so contacts with evaders and
+        walls act on it.  ``"kinematic"``: the ideal robot, velocity imposed
+        exactly, infinite mass (pushes evaders, passes through walls).
+    herder_response_time : float
+        Time constant of a dynamic herder's velocity servo [s].
+    substeps : int
+        Physics sub-steps per control period T (10: 4 ms at T = 40 ms, so two
+        bodies closing at 2 v_max = 8 m/s approach by 3.2 cm per sub-step,
+        less than the default slop).
+    slop : float
+        Allowed contact overlap as a fraction of the smallest body radius
+        (pymunk's ``collision_slop``; 0.1 = 4 cm for sheep).
+    walls : list of [[x0, y0], [x1, y1]]
+        Static wall segments [m]; the controller does not know them.
+    arena : list of [x, y]
+        Vertices of a closed polygonal arena wall (empty: none) [m].
+    wall_thickness : float
+        Radius of the wall segments [m].
+    wall_friction : float
+        Friction coefficient of the walls.
+    """
+
+    evader_radius: float = 0.4
+    evader_mass: float = 60.0
+    evader_friction: float = 0.5
+    evader_elasticity: float = 0.0
+    response_time: float = 0.2
+    model_rate: str = "period"
+    herder_radius: float = 0.5
+    herder_mass: float = 80.0
+    herder_mode: str = "dynamic"
+    herder_response_time: float = 0.1
+    substeps: int = 10
+    slop: float = 0.1
+    walls: tuple[tuple[tuple[float, float], tuple[float, float]], ...] = ()
+    arena: tuple[tuple[float, float], ...] = ()
+    wall_thickness: float = 0.1
+    wall_friction: float = 0.5
+
+    def __post_init__(self) -> None:
+        for name in ("evader_radius", "herder_radius", "evader_friction", "evader_elasticity",
+                     "response_time", "herder_response_time", "slop", "wall_friction"):
+            _set(self, name, _finite(f"physics.{name}", getattr(self, name), nonneg=True))
+        for name in ("evader_mass", "herder_mass", "wall_thickness"):
+            _set(self, name, _finite(f"physics.{name}", getattr(self, name), positive=True))
+        if self.evader_elasticity > 1.0:
+            raise ConfigError(f"physics.evader_elasticity must be in [0, 1], got {self.evader_elasticity!r}")
+        _set(self, "model_rate", _choice("physics.model_rate", self.model_rate, MODEL_RATES))
+        _set(self, "herder_mode", _choice("physics.herder_mode", self.herder_mode, HERDER_MODES))
+        _set(self, "substeps", _integer("physics.substeps", self.substeps, minimum=1))
+        if isinstance(self.walls, (str, bytes)) or not hasattr(self.walls, "__len__"):
+            raise ConfigError(f"physics.walls must be a list of segments [[x0, y0], [x1, y1]], "
+                              f"got {self.walls!r}")
+        walls = []
+        for i, seg in enumerate(self.walls):
+            pts = _polyline(f"physics.walls[{i}]", seg, minimum=2)
+            if len(pts) != 2:
+                raise ConfigError(f"physics.walls[{i}] must be a segment [[x0, y0], [x1, y1]], got {seg!r}")
+            walls.append(pts)
+        _set(self, "walls", tuple(walls))
+        _set(self, "arena", _polyline("physics.arena", self.arena, minimum=3))
+
+
 _SECTIONS = {
     "herd": HerdSpec,
     "herders": HerderSpec,
     "reference": ReferenceSpec,
     "controller": ControllerSpec,
     "metrics": MetricsSpec,
+    "physics": PhysicsSpec,
 }
 
 
@@ -316,20 +428,23 @@ class Scenario:
     dt : float
         Control period T [s]; the kinematic world's Euler step.
     backend : str
-        World that simulates the herd (see :data:`BACKENDS`).
-    herd, herders, reference, controller, metrics
+        World that simulates the herd (see :data:`BACKENDS`): ``"physics"``
+        (the default; pymunk bodies, contacts and drag, see
+        :class:`PhysicsSpec`) or ``"kinematic"`` (the paper's exact system).
+    herd, herders, reference, controller, metrics, physics
         The sections, see their classes.
     """
 
     seed: int = 0
     duration: float = 400.0
     dt: float = 0.04
-    backend: str = "kinematic"
+    backend: str = "physics"
     herd: HerdSpec = field(default_factory=HerdSpec)
     herders: HerderSpec = field(default_factory=HerderSpec)
     reference: ReferenceSpec = field(default_factory=ReferenceSpec)
     controller: ControllerSpec = field(default_factory=ControllerSpec)
     metrics: MetricsSpec = field(default_factory=MetricsSpec)
+    physics: PhysicsSpec = field(default_factory=PhysicsSpec)
 
     def __post_init__(self) -> None:
         _set(self, "seed", _integer("seed", self.seed, minimum=0))
@@ -436,8 +551,8 @@ def load_scenario(path: str | Path) -> Scenario:
     """Load a scenario from a TOML file.
 
     Top-level keys are ``seed``, ``duration``, ``dt`` and ``backend``; the
-    sections ``[herd]``, ``[herders]``, ``[reference]``, ``[controller]`` and
-    ``[metrics]`` hold the fields of the matching spec classes.  Missing keys
+    sections ``[herd]``, ``[herders]``, ``[reference]``, ``[controller]``,
+    ``[metrics]`` and ``[physics]`` hold the fields of the matching spec classes.  Missing keys
     keep the paper's defaults.
 
     Raises

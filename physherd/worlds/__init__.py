@@ -12,6 +12,7 @@ __all__ = ["World", "WORLDS", "make_world"]
 
 #: Backend name -> "module:Class", imported on first use.
 WORLDS: dict[str, str] = {
+    "physics": "physherd.worlds.physics:PhysicsWorld",
     "kinematic": "physherd.worlds.kinematic:KinematicWorld",
 }
 
