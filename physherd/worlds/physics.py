@@ -126,40 +126,48 @@ class PhysicsWorld(World):
             w.friction, w.elasticity, w.collision_type = p.wall_friction, 0.0, WALL
             space.add(w)
 
-        # Body order of the batch interface -> our index (evaders 0..m-1, herders m..m+n-1).
+        # The batch interface lists the bodies in the space's order (here: insertion
+        # order, then the static body); state is kept in that row order and mapped
+        # to evader/herder indices by body id.
         ids = np.array([b.id for b in bodies], dtype=np.uintp)
         buf = pb.Buffer()
         pb.get_space_bodies(space, pb.BodyFields.BODY_ID, buf)
         order = np.frombuffer(buf.int_buf(), dtype=np.uintp).copy()
-        lookup = {int(i): k for k, i in enumerate(ids)}
-        self._rows = np.array([lookup.get(int(i), -1) for i in order])  # -1: the static body
-        self._sel = np.flatnonzero(self._rows >= 0)      # buffer rows that are our bodies
-        self._perm = self._rows[self._sel]                # our index of each of those rows
-        self._sorted_ids = np.sort(ids)
-        self._sorted_index = np.argsort(ids)
+        row_of = {int(i): r for r, i in enumerate(order)}
+        rows = np.array([row_of[int(i)] for i in ids])
+        self._ev_rows, self._hd_rows = rows[:m], rows[m:]
+        R = len(order)
+        self._sorted_ids = np.sort(order)
+        self._sorted_rows = np.argsort(order)
         self._bodies = bodies                             # keep the bodies alive
 
         self._get = pb.Buffer()
-        self._set_arr = np.zeros((len(order), 4))
+        self._set_arr = np.zeros((R, 4))
         self._set = pb.Buffer()
         self._set.set_float_buf(self._set_arr)
         self._arb = pb.Buffer()
 
-        self._mass = np.concatenate([np.full(m, p.evader_mass), np.full(n, p.herder_mass)])
-        k_e, k_h = drag_gain(p.response_time, self._h), drag_gain(p.herder_response_time, self._h)
-        self._gain = np.concatenate([np.full(m, p.evader_mass * k_e), np.full(n, p.herder_mass * k_h)])
-        if kinematic:
-            self._gain[m:] = 0.0
-        self._vmax = np.concatenate([np.full(m, s.herd.v_max), np.full(n, s.herders.v_max)])
-        self._radius = np.concatenate([np.full(m, p.evader_radius), np.full(n, p.herder_radius)])
+        def per_row(evader_value: float, herder_value: float, other: float) -> np.ndarray:
+            out = np.full(R, other)
+            out[self._ev_rows], out[self._hd_rows] = evader_value, herder_value
+            return out
 
-        self._pos = np.concatenate([evaders, herders]).astype(float)
-        self._vel = np.zeros_like(self._pos)
-        self._mean_vel = np.zeros_like(self._pos)
+        k_e, k_h = drag_gain(p.response_time, self._h), drag_gain(p.herder_response_time, self._h)
+        self._gain = per_row(p.evader_mass * k_e, 0.0 if kinematic else p.herder_mass * k_h, 0.0)
+        self._vmax = per_row(s.herd.v_max, s.herders.v_max, np.inf)
+        # one extra entry at index -1 stands for a body that is not a disc (walls)
+        self._radius = np.append(per_row(p.evader_radius, p.herder_radius, np.nan), np.nan)
+        self._is_herder = np.append(per_row(0.0, 1.0, 0.0) > 0, False)
+
+        self._state = np.zeros((R, 4))                    # [x, y, vx, vy] per row
+        self._state[rows, :2] = np.concatenate([evaders, herders])
+        self._target = np.zeros((R, 2))
+        self._mean_vel = np.zeros((R, 2))
+        self._speed_max = np.zeros(R)
+        self._speed_max_unclamped = np.zeros(R)
         self._settle()
         self._stats = {"contacts_sum": 0, "contacts_max": 0, "samples": 0,
                        "min_ratio": math.inf, "max_penetration": 0.0,
-                       "max_speed_unclamped": np.zeros(2), "max_speed": np.zeros(2),
                        "herder_impulse": 0.0, "herder_contacts_sum": 0}
 
     def _max_penetration(self) -> float:
@@ -177,7 +185,7 @@ class PhysicsWorld(World):
         contact overlaps by more than half the slop.  Bodies that do not overlap stay
         exactly where they are; the controller observes the settled state.
         """
-        space, start = self.space, self._pos.copy()
+        space, start = self.space, self._state[:, :2].copy()
         self._settle_steps = 0
         if space.shapes:
             bias, slop = space.collision_bias, space.collision_slop
@@ -192,112 +200,104 @@ class PhysicsWorld(World):
             self._set_arr[:] = 0.0
             pb.set_space_bodies(space, _SET, self._set)
             self._read()
-        self._vel[:] = 0.0
-        self._settle_shift = float(np.sqrt(((self._pos - start) ** 2).sum(axis=1)).max(initial=0.0))
+        self._state[:, 2:] = 0.0
+        shift = self._state[:, :2] - start
+        self._settle_shift = float(np.sqrt(np.einsum("ij,ij->i", shift, shift)).max(initial=0.0))
 
     # ------------------------------------------------------------------- step
     def _read(self) -> None:
-        """Positions and velocities of every body into our index order."""
+        """Positions and velocities of every body (one batch call)."""
         self._get.clear()
         pb.get_space_bodies(self.space, _GET, self._get)
-        raw = np.frombuffer(self._get.float_buf()).reshape(-1, 4)[self._sel]
-        self._pos[self._perm] = raw[:, :2]
-        self._vel[self._perm] = raw[:, 2:]
+        np.copyto(self._state, np.frombuffer(self._get.float_buf()).reshape(self._state.shape))
 
-    def _write(self, target: np.ndarray) -> None:
-        """Clamped velocities and the drag/servo forces toward ``target`` for every body."""
-        force = self._gain[:, None] * (target - self._vel)
-        arr = self._set_arr
-        arr[self._sel, :2] = self._vel[self._perm]
-        arr[self._sel, 2:] = force[self._perm]
+    def _write(self) -> None:
+        """Velocities and the drag/servo forces toward the targets (one batch call)."""
+        vel = self._state[:, 2:]
+        self._set_arr[:, :2] = vel
+        np.multiply(self._gain[:, None], self._target - vel, out=self._set_arr[:, 2:])
         pb.set_space_bodies(self.space, _SET, self._set)
 
     def _clamp(self) -> None:
-        speed = np.sqrt(np.einsum("ij,ij->i", self._vel, self._vel))
-        st = self._stats
-        m = self._m
-        st["max_speed_unclamped"] = np.maximum(
-            st["max_speed_unclamped"], [speed[:m].max(initial=0.0), speed[m:].max(initial=0.0)])
+        """Clamp every speed to its v_max (exact: after the contact solver)."""
+        vel = self._state[:, 2:]
+        speed = np.sqrt(np.einsum("ij,ij->i", vel, vel))
+        np.maximum(self._speed_max_unclamped, speed, out=self._speed_max_unclamped)
         scale = np.minimum(1.0, self._vmax / np.maximum(speed, 1e-300))
-        self._vel *= scale[:, None]
-        np.minimum(speed, self._vmax, out=speed)
-        st["max_speed"] = np.maximum(st["max_speed"], [speed[:m].max(initial=0.0),
-                                                      speed[m:].max(initial=0.0)])
+        vel *= scale[:, None]
+        np.maximum(self._speed_max, speed * scale, out=self._speed_max)
 
     def _contacts(self) -> None:
         """Contact statistics of the last sub-step from pymunk's arbiters."""
         self._arb.clear()
         pb.get_space_arbiters(self.space, _ARB, self._arb)
-        ints = np.frombuffer(self._arb.int_buf(), dtype=np.uintp).reshape(-1, 3)
         st = self._stats
         st["samples"] += 1
+        ints = np.frombuffer(self._arb.int_buf(), dtype=np.uintp).reshape(-1, 3)
         live = ints[:, 2] > 0
         count = int(np.count_nonzero(live))
         if count == 0:
             return
         flt = np.frombuffer(self._arb.float_buf()).reshape(-1, 3)[live]
-        ints = ints[live]
         st["contacts_sum"] += count
         st["contacts_max"] = max(st["contacts_max"], count)
         dist = flt[:, 2]
         st["max_penetration"] = max(st["max_penetration"], float(-dist.min()))
-        pos = np.searchsorted(self._sorted_ids, ints[:, :2])
-        pos = np.minimum(pos, len(self._sorted_ids) - 1)
-        known = self._sorted_ids[pos] == ints[:, :2]
-        idx = np.where(known, self._sorted_index[pos], -1)
-        bodies = (idx >= 0).all(axis=1)
-        if bodies.any():
-            rsum = self._radius[idx[bodies]].sum(axis=1)
-            st["min_ratio"] = min(st["min_ratio"], float((1.0 + dist[bodies] / rsum).min()))
-        on_herder = (idx >= self._m).any(axis=1)
+        pair = ints[live, :2]
+        pos = np.minimum(np.searchsorted(self._sorted_ids, pair), len(self._sorted_ids) - 1)
+        row = np.where(self._sorted_ids[pos] == pair, self._sorted_rows[pos], -1)  # -1: not a disc
+        rsum = self._radius[row].sum(axis=1)              # NaN for walls
+        discs = np.isfinite(rsum)
+        if discs.any():
+            st["min_ratio"] = min(st["min_ratio"], float((1.0 + dist[discs] / rsum[discs]).min()))
+        on_herder = self._is_herder[row].any(axis=1)
         if on_herder.any():
             imp = flt[on_herder, :2]
             st["herder_impulse"] += float(np.sqrt(np.einsum("ij,ij->i", imp, imp)).sum())
             st["herder_contacts_sum"] += int(np.count_nonzero(on_herder))
 
     def _model_velocity(self) -> np.ndarray:
-        m = self._m
-        return saturate(self.herd.velocity(self._pos[:m], self._pos[m:]), self.scenario.herd.v_max)
+        x = self._state[self._ev_rows, :2]
+        u = self._state[self._hd_rows, :2]
+        return saturate(self.herd.velocity(x, u), self.scenario.herd.v_max)
 
     def step(self, herder_velocity: np.ndarray) -> None:
         s, p = self.scenario, self.scenario.physics
-        m = self._m
-        start = self._pos.copy()
-        target = np.empty_like(self._pos)
-        target[m:] = saturate(np.asarray(herder_velocity, dtype=float), s.herders.v_max)
+        start = self._state[:, :2].copy()
+        self._target[self._hd_rows] = saturate(np.asarray(herder_velocity, dtype=float), s.herders.v_max)
         if self._kinematic:
-            self._vel[m:] = target[m:]
+            self._state[self._hd_rows, 2:] = self._target[self._hd_rows]
         for k in range(p.substeps):
             if k == 0 or p.model_rate == "substep":
-                target[:m] = self._model_velocity()
-            self._write(target)
+                self._target[self._ev_rows] = self._model_velocity()
+            self._write()
             self.space.step(self._h)
             self._read()
             self._clamp()
             self._contacts()
-        self._mean_vel = (self._pos - start) / s.dt
+        self._mean_vel = (self._state[:, :2] - start) / s.dt
 
     # ------------------------------------------------------------- observation
     @property
     def evaders(self) -> np.ndarray:
-        return self._pos[:self._m].copy()
+        return self._state[self._ev_rows, :2]
 
     @property
     def herders(self) -> np.ndarray:
-        return self._pos[self._m:].copy()
+        return self._state[self._hd_rows, :2]
 
     @property
     def evader_velocity(self) -> np.ndarray:
-        return self._mean_vel[:self._m].copy()
+        return self._mean_vel[self._ev_rows]
 
     @property
     def herder_velocity(self) -> np.ndarray:
-        return self._mean_vel[self._m:].copy()
+        return self._mean_vel[self._hd_rows]
 
     @property
-    def body_velocity(self) -> np.ndarray:
-        """Instantaneous (clamped) body velocities (m + n, 2) after the last sub-step [m/s]."""
-        return self._vel.copy()
+    def bodies(self) -> tuple[list[pymunk.Body], list[pymunk.Body]]:
+        """The pymunk bodies of the evaders and of the herders (for inspection)."""
+        return self._bodies[:self._m], self._bodies[self._m:]
 
     def stats(self) -> dict[str, Any]:
         """Physics statistics of the run (sampled at every sub-step).
@@ -325,10 +325,12 @@ class PhysicsWorld(World):
             "physics_contacts_max": st["contacts_max"],
             "physics_min_distance_ratio": None if math.isinf(st["min_ratio"]) else st["min_ratio"],
             "physics_max_penetration": st["max_penetration"],
-            "physics_max_evader_speed": float(st["max_speed"][0]),
-            "physics_max_herder_speed": float(st["max_speed"][1]),
-            "physics_max_evader_speed_unclamped": float(st["max_speed_unclamped"][0]),
-            "physics_max_herder_speed_unclamped": float(st["max_speed_unclamped"][1]),
+            "physics_max_evader_speed": float(self._speed_max[self._ev_rows].max(initial=0.0)),
+            "physics_max_herder_speed": float(self._speed_max[self._hd_rows].max(initial=0.0)),
+            "physics_max_evader_speed_unclamped":
+                float(self._speed_max_unclamped[self._ev_rows].max(initial=0.0)),
+            "physics_max_herder_speed_unclamped":
+                float(self._speed_max_unclamped[self._hd_rows].max(initial=0.0)),
             "physics_herder_impulse": st["herder_impulse"],
             "physics_herder_contacts_mean": st["herder_contacts_sum"] / n,
             "physics_slop": self.space.collision_slop,
