@@ -9,17 +9,23 @@ the body feels the viscous drag
 
 applied in its exact discrete form ``m_j (v_j* - v_j) (1 - exp(-h/tau)) / h``
 over each sub-step h, so that without contacts ``v_j`` relaxes to ``v_j*`` with
-time constant tau (``physics.response_time``) and is stable for any tau >= 0
-(tau = 0: the velocity is the model's after one sub-step).
+time constant tau (``physics.response_time``), stably for any tau > 0.  With
+tau = 0 the body has no inertia of its own: its velocity is set to ``v_j*``
+before every sub-step and only contacts change it; with one sub-step per
+period and no contacts this is exactly the kinematic world's Euler step
+(bit for bit, a test checks it).
 
 Herders are dynamic discs driven by the same kind of servo force toward their
 commanded velocity ``sat(udot_i, v_max)`` (contacts with evaders and walls act
-on them), or kinematic bodies whose velocity is imposed (the ideal robot).
+on them), or kinematic bodies whose velocity is imposed (the ideal robot:
+infinite mass, so it pushes evaders aside and passes through walls).
 
 One control period T is ``physics.substeps`` pymunk steps of h = T / substeps.
 Before each sub-step the forces are re-applied (pymunk resets them after every
-step); after it every body's speed is clamped to its v_max, which is exact
-(a ``velocity_func`` clamp is not: the contact solver runs after it).  All
+step); pymunk then moves every body with its current velocity, applies the
+forces and solves the contacts.  After the step every body's speed is clamped
+to its v_max, which is exact (a ``velocity_func`` clamp is not: the contact
+solver runs after it).  All
 bodies are read and written at once through :mod:`pymunk.batch`; the mapping
 from the space's body order to evader/herder indices is fixed by body id at
 :meth:`PhysicsWorld.reset`.
@@ -44,7 +50,6 @@ import pymunk.batch as pb
 from controllers.implicit import saturate
 
 from ..evaders import Herd
-from ..scenario import PhysicsSpec
 from .base import World
 
 __all__ = ["PhysicsWorld", "EVADER", "HERDER", "WALL"]
@@ -59,7 +64,15 @@ _ARB = (pb.ArbiterFields.BODY_A_ID | pb.ArbiterFields.BODY_B_ID | pb.ArbiterFiel
 
 
 def drag_gain(response_time: float, h: float) -> float:
-    """``(1 - exp(-h/tau)) / h``: the drag factor of an exact relaxation over a step h [1/s]."""
+    """``(1 - exp(-h/tau)) / h``: the drag factor of an exact relaxation over a step h [1/s].
+
+    Parameters
+    ----------
+    response_time : float
+        tau [s]; 0 gives ``1/h`` (full relaxation in one step).
+    h : float
+        Step [s].
+    """
     if response_time <= 0.0:
         return 1.0 / h
     return -math.expm1(-h / response_time) / h
@@ -87,7 +100,6 @@ class PhysicsWorld(World):
         self._m, self._n = m, n
         self._h = s.dt / p.substeps
         kinematic = p.herder_mode == "kinematic"
-        self._kinematic = kinematic
 
         space = pymunk.Space()
         space.iterations = 10
@@ -154,6 +166,10 @@ class PhysicsWorld(World):
 
         k_e, k_h = drag_gain(p.response_time, self._h), drag_gain(p.herder_response_time, self._h)
         self._gain = per_row(p.evader_mass * k_e, 0.0 if kinematic else p.herder_mass * k_h, 0.0)
+        # zero response time: the velocity itself is imposed at every sub-step
+        self._impose = per_row(float(p.response_time == 0.0),
+                               float(kinematic or p.herder_response_time == 0.0), 0.0) > 0
+        self._gain[self._impose] = 0.0
         self._vmax = per_row(s.herd.v_max, s.herders.v_max, np.inf)
         # one extra entry at index -1 stands for a body that is not a disc (walls)
         self._radius = np.append(per_row(p.evader_radius, p.herder_radius, np.nan), np.nan)
@@ -212,10 +228,15 @@ class PhysicsWorld(World):
         np.copyto(self._state, np.frombuffer(self._get.float_buf()).reshape(self._state.shape))
 
     def _write(self) -> None:
-        """Velocities and the drag/servo forces toward the targets (one batch call)."""
+        """Velocities and the drag/servo forces toward the targets (one batch call).
+
+        Bodies with a zero response time (and kinematic herders) get the target
+        as their velocity; the others keep theirs and feel the drag force.
+        """
         vel = self._state[:, 2:]
-        self._set_arr[:, :2] = vel
+        np.copyto(vel, self._target, where=self._impose[:, None])
         np.multiply(self._gain[:, None], self._target - vel, out=self._set_arr[:, 2:])
+        self._set_arr[:, :2] = vel
         pb.set_space_bodies(self.space, _SET, self._set)
 
     def _clamp(self) -> None:
@@ -265,8 +286,6 @@ class PhysicsWorld(World):
         s, p = self.scenario, self.scenario.physics
         start = self._state[:, :2].copy()
         self._target[self._hd_rows] = saturate(np.asarray(herder_velocity, dtype=float), s.herders.v_max)
-        if self._kinematic:
-            self._state[self._hd_rows, 2:] = self._target[self._hd_rows]
         for k in range(p.substeps):
             if k == 0 or p.model_rate == "substep":
                 self._target[self._ev_rows] = self._model_velocity()
