@@ -294,6 +294,10 @@ class PhysicsWorld(World):
             self._read()
             self._clamp()
             self._contacts()
+        # leave the bodies with their clamped velocities between periods
+        self._set_arr[:, :2] = self._state[:, 2:]
+        self._set_arr[:, 2:] = 0.0
+        pb.set_space_bodies(self.space, _SET, self._set)
         self._mean_vel = (self._state[:, :2] - start) / s.dt
 
     # ------------------------------------------------------------- observation
