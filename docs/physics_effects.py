@@ -89,6 +89,21 @@ def cmd_run(jobs: int) -> None:
                   f"({m['wall_seconds']:.0f} s)", flush=True)
 
 
+#: Densest packing fraction of equal discs (hexagonal), pi / (2 sqrt 3).
+PHI_HEX = 0.9069
+
+
+def packing_floor(m: int, radius: float) -> float:
+    """The smallest L_sigma a herd of m discs of this radius can have [m^2].
+
+    The densest herd is a disc of area ``m pi r^2 / phi_hex``; a uniform disc
+    of radius R has variance R^2 / 4 per axis, so
+    ``L_sigma >= sqrt(2) m r^2 / (4 phi_hex)`` (no other shape of the same area
+    has a smaller second moment).
+    """
+    return 2 ** 0.5 * m * radius ** 2 / (4 * PHI_HEX)
+
+
 def _series(recs, case, backend, **fixed):
     out = [r for r in recs if r["case"] == case and r["backend"] == backend
            and all(r[k] == v for k, v in fixed.items())]
@@ -117,9 +132,19 @@ def cmd_plot() -> None:
                 ax.plot(xs, [r["metrics"][metric] for r in phys], "o-", label="physics")
                 if axis == "radius" and kin:
                     ax.axhline(kin[0]["metrics"][metric], color="k", ls="--", label="kinematic")
+                if axis == "radius" and metric == "L_sigma":
+                    m = CASES[case]["herd.count"]
+                    rr = [x / 50 for x in range(1, 51)]
+                    ax.plot(rr, [packing_floor(m, x) for x in rr], ":", color="gray",
+                            label="densest packing")
+
                 elif kin:
                     ax.plot([r["v_max"] for r in kin], [r["metrics"][metric] for r in kin], "s--k",
                             label="kinematic")
+                if metric == "L_sigma":
+                    ax.axhline(100.0, color="tab:orange", lw=0.8, label="yellow above (100 m$^2$)")
+                else:
+                    ax.axhline(6.0, color="tab:red", lw=0.8, label="red above (6 m)")
                 ax.set_yscale("log")
                 ax.set_xlabel("evader radius [m]" if axis == "radius" else "v_max [m/s]")
                 ax.set_ylabel(f"{metric} [{unit}]")
@@ -128,6 +153,10 @@ def cmd_plot() -> None:
                 ax.legend()
         fig.savefig(HERE / f"{name}.png", dpi=110)
         plt.close(fig)
+    for case in CASES:
+        m = CASES[case]["herd.count"]
+        print(case, "packing floor of L_sigma [m^2]:",
+              ", ".join(f"r={r:g}: {packing_floor(m, r):.3g}" for r in RADII))
     print("| case | backend | radius [m] | v_max [m/s] | L_mu [m] | L_sigma [m^2] | class | contacts/sub-step | max penetration [m] | wall [s] |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for r in sorted(recs, key=lambda r: (r["case"], r["backend"], r["v_max"], r["radius"] or 0)):

@@ -1,4 +1,8 @@
-"""The simulation loop and the kinematic world: determinism by seed, saturation, the paper's run."""
+"""The simulation loop and the kinematic world: determinism by seed, saturation, the paper's run.
+
+These tests are about the paper's exact system, so they pin ``backend="kinematic"``
+(the default backend is the physics world, tested in test_physics.py).
+"""
 
 import numpy as np
 import pytest
@@ -17,8 +21,8 @@ def rollout(scenario, record_every=1):
 
 
 def short(model="mix", m=40, n=4, seed=0, duration=20.0):
-    return Scenario(seed=seed, duration=duration, herd=HerdSpec(model=model, count=m),
-                    herders=HerderSpec(count=n))
+    return Scenario(seed=seed, duration=duration, backend="kinematic",
+                    herd=HerdSpec(model=model, count=m), herders=HerderSpec(count=n))
 
 
 def test_same_seed_same_trajectory_bit_for_bit():
@@ -84,7 +88,7 @@ def test_run_stops_when_asked_and_is_incomplete():
 
 def test_paper_illustrative_experiment_is_green():
     """Fig. 1 / Table 2 cell: 50 Inverse evaders, 4 herders, 400 s, kinematic."""
-    res = Simulation(Scenario()).run()
+    res = Simulation(Scenario(backend="kinematic")).run()
     m = res.metrics
     assert m["success"] == "green"
     assert m["L_mu"] <= 0.05 and m["L_sigma"] <= 2.5
@@ -98,5 +102,6 @@ def test_paper_illustrative_experiment_is_green():
     ("inverse", 200, 3, {"yellow", "red"}),
 ])
 def test_paper_cells(model, m, n, expected):
-    s = Scenario(herd=HerdSpec(model=model, count=m), herders=HerderSpec(count=n))
+    s = Scenario(backend="kinematic", herd=HerdSpec(model=model, count=m),
+                 herders=HerderSpec(count=n))
     assert Simulation(s).run().metrics["success"] in expected
