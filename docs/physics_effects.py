@@ -15,7 +15,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
@@ -33,23 +33,49 @@ CASES: dict[str, dict[str, Any]] = {
 RADII = (0.0, 0.2, 0.4, 0.6, 0.8, 1.0)
 #: Speed limits of evaders and herders alike [m/s] (the paper's is 4).
 V_MAX = (2.0, 3.0, 4.0, 6.0)
+#: Table 2 cells run at the defaults on both backends (the issue's acceptance runs).
+CELLS: dict[str, dict[str, Any]] = {
+    "inverse m=100 n=5": {"herd.model": "inverse", "herd.count": 100, "herders.count": 5},
+    "exponential m=100 n=5": {"herd.model": "exponential", "herd.count": 100, "herders.count": 5},
+    "mix m=100 n=5": {"herd.model": "mix", "herd.count": 100, "herders.count": 5},
+}
+#: Variants of the default physics run (radius 0.4 m, v_max 4 m/s) of the 50-evader case.
+VARIANTS: dict[str, dict[str, Any]] = {
+    "model every sub-step": {"physics.model_rate": "substep"},
+    "20 sub-steps": {"physics.substeps": 20},
+    "5 sub-steps": {"physics.substeps": 5},
+    "kinematic herders": {"physics.herder_mode": "kinematic"},
+}
 
 
 def grid() -> list[dict[str, Any]]:
-    """Every run of the study, as (case, backend, radius, v_max) records."""
+    """Every run of the study, as (case, backend, radius, v_max[, variant]) records, in run order.
+
+    The cheap acceptance cells and the 50-evader case come first, the
+    300-evader case last.
+    """
     runs = []
+    for cell in CELLS:
+        for backend in ("physics", "kinematic"):
+            runs.append({"case": cell, "backend": backend,
+                         "radius": 0.4 if backend == "physics" else None, "v_max": 4.0})
     for case in CASES:
+        # the kinematic reference and the radius sweep first, then v_max (3 m/s last)
+        runs.append({"case": case, "backend": "kinematic", "radius": None, "v_max": 4.0})
         for r in RADII:
             runs.append({"case": case, "backend": "physics", "radius": r, "v_max": 4.0})
-        for v in V_MAX:
-            if v != 4.0:
-                runs.append({"case": case, "backend": "physics", "radius": 0.4, "v_max": v})
+        for v in sorted((v for v in V_MAX if v != 4.0), key=lambda v: v == 3.0):
+            runs.append({"case": case, "backend": "physics", "radius": 0.4, "v_max": v})
             runs.append({"case": case, "backend": "kinematic", "radius": None, "v_max": v})
+        if case.startswith("inverse m=50"):
+            for name in VARIANTS:
+                runs.append({"case": case, "backend": "physics", "radius": 0.4,
+                             "v_max": 4.0, "variant": name})
     return runs
 
 
 def _key(run: dict[str, Any]) -> tuple:
-    return (run["case"], run["backend"], run["radius"], run["v_max"])
+    return (run["case"], run["backend"], run["radius"], run["v_max"], run.get("variant", ""))
 
 
 def run_one(run: dict[str, Any]) -> dict[str, Any]:
@@ -57,11 +83,12 @@ def run_one(run: dict[str, Any]) -> dict[str, Any]:
     from physherd.scenario import Scenario
     from physherd.simulation import Simulation
 
-    over = dict(CASES[run["case"]])
+    over = dict({**CASES, **CELLS}[run["case"]])
     over.update({"backend": run["backend"], "herd.v_max": run["v_max"],
                  "herders.v_max": run["v_max"], "seed": 0})
     if run["radius"] is not None:
         over["physics.evader_radius"] = run["radius"]
+    over.update(VARIANTS.get(run.get("variant", ""), {}))
     metrics = Simulation(Scenario().replace(over)).run().metrics
     metrics.pop("scenario", None)
     return {**run, "metrics": metrics}
@@ -77,10 +104,9 @@ def cmd_run(jobs: int) -> None:
     HERE.mkdir(parents=True, exist_ok=True)
     done = {_key(r) for r in load()}
     todo = [r for r in grid() if _key(r) not in done]
-    # the slow (large) case first, so two workers stay busy to the end
-    todo.sort(key=lambda r: -CASES[r["case"]]["herd.count"])
     with ProcessPoolExecutor(max_workers=jobs) as pool:
-        for rec in pool.map(run_one, todo):
+        for future in as_completed([pool.submit(run_one, r) for r in todo]):
+            rec = future.result()
             with RESULTS.open("a") as f:
                 f.write(json.dumps(rec) + "\n")
             m = rec["metrics"]
@@ -106,7 +132,7 @@ def packing_floor(m: int, radius: float) -> float:
 
 def _series(recs, case, backend, **fixed):
     out = [r for r in recs if r["case"] == case and r["backend"] == backend
-           and all(r[k] == v for k, v in fixed.items())]
+           and not r.get("variant") and all(r[k] == v for k, v in fixed.items())]
     return out
 
 
@@ -159,9 +185,11 @@ def cmd_plot() -> None:
               ", ".join(f"r={r:g}: {packing_floor(m, r):.3g}" for r in RADII))
     print("| case | backend | radius [m] | v_max [m/s] | L_mu [m] | L_sigma [m^2] | class | contacts/sub-step | max penetration [m] | wall [s] |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
-    for r in sorted(recs, key=lambda r: (r["case"], r["backend"], r["v_max"], r["radius"] or 0)):
+    for r in sorted(recs, key=lambda r: (r["case"], r.get("variant", ""), r["backend"], r["v_max"],
+                                         r["radius"] or 0)):
         m = r["metrics"]
-        print(f"| {r['case']} | {r['backend']} | {'-' if r['radius'] is None else r['radius']} | "
+        backend = r["backend"] + (f", {r['variant']}" if r.get("variant") else "")
+        print(f"| {r['case']} | {backend} | {'-' if r['radius'] is None else r['radius']} | "
               f"{r['v_max']:g} | {m['L_mu']:.3g} | {m['L_sigma']:.3g} | {m['success']} | "
               f"{m.get('physics_contacts_mean', 0):.3g} | {m.get('physics_max_penetration', 0):.3g} | "
               f"{m['wall_seconds']:.0f} |")
