@@ -2,7 +2,8 @@
 
 Implements Sebastián, Montijano and Sagüés, "Multi-robot Implicit Control of
 Massive Herds" (ROBOT 2022): Implicit Control plus the dynamic assignment of
-Algorithm 1, against an exact kinematic world.  Everything is in SI units.
+Algorithm 1, against a physically simulated herd on pymunk (the default
+backend) or the paper's exact kinematic world.  Everything is in SI units.
 
 >>> from physherd import Scenario, Simulation
 >>> result = Simulation(Scenario(duration=4.0)).run()
