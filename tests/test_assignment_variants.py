@@ -53,7 +53,7 @@ def test_scenario_selects_the_method_and_rejects_unknown():
 
 
 def test_consistent_runs_are_deterministic_and_differ_from_the_paper():
-    s = Scenario(duration=6.0).replace({"herd.count": 60, "herders.count": 3,
+    s = Scenario(duration=6.0, backend="kinematic").replace({"herd.count": 60, "herders.count": 3,
                                         "controller.assignment": "consistent"})
     a, b = Simulation(s).run().metrics, Simulation(s).run().metrics
     assert a["L_mu"] == b["L_mu"] and a["L_sigma"] == b["L_sigma"]

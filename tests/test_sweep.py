@@ -18,7 +18,7 @@ from physherd.sweep import (RunTask, clean_stale, execute, expand_grid, is_done,
 
 # tiny runs: 2 s simulated, a handful of evaders
 GRID = ["--models", "inverse,mix", "--evaders", "8,12", "--herders", "3", "--seeds", "0-1",
-        "--duration", "2"]
+        "--duration", "2", "--backend", "kinematic"]
 N_RUNS = 8
 
 
@@ -65,12 +65,12 @@ def test_parse_seeds():
 
 
 def test_expand_grid_names_every_combination(tmp_path):
-    tasks = expand_grid(Scenario(), tmp_path, models=["inverse", "exponential", "mix"],
+    base = Scenario(backend="kinematic")
+    tasks = expand_grid(base, tmp_path, models=["inverse", "exponential", "mix"],
                         evaders=[10, 50, 100, 200, 300], herders=[3, 4, 5, 6], seeds=[0, 1],
                         backends=["kinematic"], assignments=["paper", "consistent"])
     assert len(tasks) == 3 * 5 * 4 * 2 * 2 == len({t.name for t in tasks})
-    s = Scenario().replace({"herd.model": "mix", "herd.count": 200, "herders.count": 5,
-                            "seed": 3})
+    s = base.replace({"herd.model": "mix", "herd.count": 200, "herders.count": 5, "seed": 3})
     assert run_name(s) == "mix_m200_n5_seed3_kinematic"
     assert run_name(s.replace({"controller.assignment": "consistent"})).endswith("_consistent")
     t = next(t for t in tasks if t.name == "exponential_m100_n4_seed1_kinematic_consistent")
@@ -96,7 +96,8 @@ def test_sweep_then_resume_runs_nothing(tmp_path, capsys):
 
 def test_trajectory_flag_keeps_trajectories(tmp_path):
     assert main(["sweep", "--models", "inverse", "--evaders", "6", "--herders", "3",
-                 "--duration", "1", "--trajectory", "--out", str(tmp_path), "--quiet"]) == 0
+                 "--duration", "1", "--backend", "kinematic", "--trajectory", "--out",
+                 str(tmp_path), "--quiet"]) == 0
     assert (tmp_path / "inverse_m6_n3_seed0_kinematic" / "trajectory.npz").is_file()
 
 
@@ -105,7 +106,7 @@ def test_killed_sweep_resumes_without_repeating_finished_runs(tmp_path):
     out = tmp_path / "killed"
     # runs long enough (about a second each) that the kill lands mid-sweep
     grid = ["--models", "inverse,mix", "--evaders", "20,30", "--herders", "3", "--seeds", "0-1",
-            "--duration", "12"]
+            "--duration", "12", "--backend", "kinematic"]
     proc = subprocess.Popen([sys.executable, "-m", "physherd", "sweep", *grid, "--jobs", "1",
                              "--out", str(out), "--quiet"])
     wait_for_runs(proc, out, 2)
@@ -128,7 +129,8 @@ def test_killed_sweep_resumes_without_repeating_finished_runs(tmp_path):
 
 def test_sigint_stops_a_parallel_sweep_and_it_resumes(tmp_path):
     out = tmp_path / "int"
-    grid = ["--models", "inverse", "--evaders", "20,30,40", "--herders", "3,4", "--duration", "12"]
+    grid = ["--models", "inverse", "--evaders", "20,30,40", "--herders", "3,4", "--duration", "12",
+            "--backend", "kinematic"]
     proc = subprocess.Popen([sys.executable, "-m", "physherd", "sweep", *grid, "--jobs", "2",
                              "--out", str(out), "--quiet"], stderr=subprocess.PIPE, text=True)
     wait_for_runs(proc, out, 1)
@@ -168,7 +170,7 @@ def test_a_failing_run_does_not_stop_the_sweep(tmp_path, monkeypatch, capsys):
 
 
 def test_execute_is_atomic_and_never_raises(tmp_path):
-    s = Scenario(duration=1.0).replace({"herd.count": 5, "herders.count": 3})
+    s = Scenario(duration=1.0, backend="kinematic").replace({"herd.count": 5, "herders.count": 3})
     bad = RunTask("x", str(tmp_path), {**s.to_dict(), "dt": -1})
     o = execute(bad)
     assert not o.ok and "dt must be > 0" in o.error and list(tmp_path.iterdir()) == []

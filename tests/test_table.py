@@ -16,7 +16,7 @@ from physherd.table import compare, group_runs, load_runs, render
 
 def fake_run(root, model, m, n, seed, L_mu, L_sigma, assignment="paper", complete=True,
              hidden=False):
-    s = Scenario().replace({"herd.model": model, "herd.count": m, "herders.count": n,
+    s = Scenario(backend="kinematic").replace({"herd.model": model, "herd.count": m, "herders.count": n,
                             "seed": seed, "controller.assignment": assignment})
     name = ("." if hidden else "") + run_name(s)
     (root / name).mkdir()
@@ -82,7 +82,7 @@ def test_groups_by_assignment_and_compare(sweep_dir):
 
 def test_other_scenario_differences_split_groups(tmp_path):
     fake_run(tmp_path, "inverse", 10, 3, 0, 0.4, 0.3)
-    s = Scenario(duration=8.0).replace({"herd.count": 10, "herders.count": 3})
+    s = Scenario(duration=8.0, backend="kinematic").replace({"herd.count": 10, "herders.count": 3})
     (tmp_path / "short").mkdir()
     (tmp_path / "short" / "metrics.json").write_text(json.dumps(
         {"L_mu_paper": 1.0, "L_sigma_paper": 1.0, "L_mu": 10, "complete": True,

@@ -32,8 +32,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    default=",".join(str(v) for v in TABLE2_HERDERS), metavar="LIST",
                    help="herder counts n (default 3,4,5,6)")
     p.add_argument("--seeds", default="0", metavar="LIST", help='seeds: "0-4" or "0,2,5" (default 0)')
-    p.add_argument("--backend", dest="backends", default="kinematic", metavar="LIST",
-                   help=f"world(s): {', '.join(BACKENDS)} (default kinematic)")
+    p.add_argument("--backend", dest="backends", metavar="LIST",
+                   help=f"world(s): {', '.join(BACKENDS)} (default: the base scenario's)")
     p.add_argument("--assignment", dest="assignments", default="paper", metavar="LIST",
                    help=f"assignment method(s): {', '.join(ASSIGNMENTS)} (default paper)")
     p.add_argument("--scenario", metavar="FILE.toml", help="base scenario for every run")
@@ -86,7 +86,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         evaders=parse_ints(args.evaders_list, "--evaders", minimum=1),
         herders=parse_ints(args.herders_list, "--herders", minimum=1),
         seeds=parse_seeds(args.seeds),
-        backends=parse_list(args.backends, "--backend"),
+        backends=parse_list(args.backends, "--backend") if args.backends else [base.backend],
         assignments=parse_list(args.assignments, "--assignment"),
         trajectory=args.trajectory)
     if args.jobs < 1:
