@@ -245,9 +245,12 @@ def execute(task: RunTask) -> RunOutcome:
             return RunOutcome(task.name, False, result.metrics, result.error or "incomplete")
         try:
             os.rename(tmp, task.folder)
-        except OSError:
+        except OSError as exc:
             if read_metrics(task.folder) is None:  # not a concurrent finisher: a real error
-                raise
+                reason = ("it exists but holds no complete run; remove it to rerun"
+                          if task.folder.exists() else exc.strerror or str(exc))
+                return RunOutcome(task.name, False, result.metrics,
+                                  f"cannot move the run into {task.folder}: {reason}")
         return RunOutcome(task.name, True, result.metrics)
     except Exception as exc:  # a failing run must not kill the sweep
         return RunOutcome(task.name, False, {}, f"{type(exc).__name__}: {exc}",

@@ -179,6 +179,11 @@ def test_execute_is_atomic_and_never_raises(tmp_path):
     o = execute(good)
     assert o.ok and is_done(good) and pending([good]) == []
     assert [p.name for p in tmp_path.iterdir()] == [good.name]
+    (tmp_path / "blocked").mkdir()
+    (tmp_path / "blocked" / "notes.txt").write_text("not a run")
+    o = execute(RunTask("blocked", str(tmp_path), s.to_dict()))
+    assert not o.ok and "holds no complete run" in o.error
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["blocked", good.name]
 
 
 def test_clean_stale_removes_only_dead_temporaries(tmp_path):
