@@ -11,6 +11,7 @@ key                       shape           meaning
 ``evaders``               [K, m, 2]       evader positions [m]
 ``herders``               [K, n, 2]       herder positions [m]
 ``herder_velocity``       [K, n, 2]       herder velocity over the next period [m/s]
+``herder_heading``        [K, n]          herder heading after that period [rad]
 ``reference``             [K, 2]          x*(t) [m]
 ``reference_velocity``    [K, 2]          xdot*(t) [m/s]
 ``controlled``            [K, n]          controlled evaders, padded with -1
@@ -33,7 +34,7 @@ from .observation import Command, Observation
 
 __all__ = ["Recorder", "TRAJECTORY_KEYS"]
 
-TRAJECTORY_KEYS = ("t", "evaders", "herders", "herder_velocity", "reference",
+TRAJECTORY_KEYS = ("t", "evaders", "herders", "herder_velocity", "herder_heading", "reference",
                    "reference_velocity", "controlled", "centres", "hull_offsets",
                    "hull_vertices", "hull_labels", "evader_models")
 
@@ -67,6 +68,7 @@ class Recorder:
         self.evaders = np.zeros((k, n_evaders, 2), dtype=dtype)
         self.herders = np.zeros((k, n, 2), dtype=dtype)
         self.herder_velocity = np.zeros((k, n, 2), dtype=dtype)
+        self.herder_heading = np.zeros((k, n), dtype=dtype)
         self.reference = np.zeros((k, 2))
         self.reference_velocity = np.zeros((k, 2))
         self.controlled = np.full((k, n), -1, dtype=np.int32)
@@ -80,13 +82,20 @@ class Recorder:
         """Whether the instant after ``step`` periods is recorded."""
         return step % self.record_every == 0 or step == self.steps
 
-    def record(self, obs: Observation, cmd: Command, herder_velocity: np.ndarray) -> None:
-        """Store one instant: what was observed, the assignment, the velocity applied."""
+    def record(self, obs: Observation, cmd: Command, herder_velocity: np.ndarray,
+               herder_heading: np.ndarray | None = None) -> None:
+        """Store one instant: what was observed, the assignment, the motion applied.
+
+        ``herder_heading`` defaults to the direction of ``herder_velocity``.
+        """
         k = self.size
         self.t[k] = obs.t
         self.evaders[k] = obs.evaders
         self.herders[k] = obs.herders
         self.herder_velocity[k] = herder_velocity
+        if herder_heading is None:
+            herder_heading = np.arctan2(herder_velocity[:, 1], herder_velocity[:, 0])
+        self.herder_heading[k] = herder_heading
         self.reference[k] = obs.reference
         self.reference_velocity[k] = obs.reference_velocity
         a = cmd.assignment
@@ -109,6 +118,7 @@ class Recorder:
             "evaders": self.evaders[:k],
             "herders": self.herders[:k],
             "herder_velocity": self.herder_velocity[:k],
+            "herder_heading": self.herder_heading[:k],
             "reference": self.reference[:k],
             "reference_velocity": self.reference_velocity[:k],
             "controlled": self.controlled[:k],

@@ -33,6 +33,7 @@ __all__ = [
     "ReferenceSpec",
     "ControllerSpec",
     "MetricsSpec",
+    "RobotSpec",
     "Scenario",
     "load_scenario",
 ]
@@ -40,6 +41,7 @@ __all__ = [
 HERD_MODELS = ("inverse", "exponential", "mix")
 BACKENDS = ("kinematic",)
 CONTROLLER_MODELS = ("reduced", "full")
+ROBOT_MODELS = ("holonomic", "unicycle")
 
 
 def _finite(name: str, value: Any, *, positive: bool = False, nonneg: bool = False) -> float:
@@ -293,12 +295,54 @@ class MetricsSpec:
         _set(self, "yellow_L_sigma", _finite("metrics.yellow_L_sigma", self.yellow_L_sigma, positive=True))
 
 
+@dataclass(frozen=True)
+class RobotSpec:
+    """The herders' robot model (:mod:`physherd.robots`).
+
+    Parameters
+    ----------
+    model : {"holonomic", "unicycle"}
+        ``"holonomic"`` (the paper's: velocity = saturated command) or
+        ``"unicycle"`` (differential drive tracking the command with a
+        look-ahead point; cannot move sideways).
+    a_max : float, optional
+        Acceleration limit [m/s^2]; 0 = none.  When omitted: none for
+        holonomic robots, 4 m/s^2 for unicycles.
+    omega_max : float
+        Unicycle turn-rate limit [rad/s].
+    alpha_max : float
+        Unicycle angular-acceleration limit [rad/s^2]; 0 = none.
+    lookahead : float
+        Unicycle look-ahead distance of the tracked point [m].
+    reverse : bool
+        Unicycle may drive backwards (v in [-v_max, v_max]); else v in [0, v_max].
+    """
+
+    model: str = "holonomic"
+    a_max: float | None = None
+    omega_max: float = 3.0
+    alpha_max: float = 0.0
+    lookahead: float = 0.5
+    reverse: bool = True
+
+    def __post_init__(self) -> None:
+        _set(self, "model", _choice("robot.model", self.model, ROBOT_MODELS))
+        if self.a_max is not None:
+            _set(self, "a_max", _finite("robot.a_max", self.a_max, nonneg=True))
+        _set(self, "omega_max", _finite("robot.omega_max", self.omega_max, positive=True))
+        _set(self, "alpha_max", _finite("robot.alpha_max", self.alpha_max, nonneg=True))
+        _set(self, "lookahead", _finite("robot.lookahead", self.lookahead, positive=True))
+        if not isinstance(self.reverse, bool):
+            raise ConfigError(f"robot.reverse must be true or false, got {self.reverse!r}")
+
+
 _SECTIONS = {
     "herd": HerdSpec,
     "herders": HerderSpec,
     "reference": ReferenceSpec,
     "controller": ControllerSpec,
     "metrics": MetricsSpec,
+    "robot": RobotSpec,
 }
 
 
@@ -317,7 +361,7 @@ class Scenario:
         Control period T [s]; the kinematic world's Euler step.
     backend : str
         World that simulates the herd (see :data:`BACKENDS`).
-    herd, herders, reference, controller, metrics
+    herd, herders, reference, controller, metrics, robot
         The sections, see their classes.
     """
 
@@ -330,6 +374,7 @@ class Scenario:
     reference: ReferenceSpec = field(default_factory=ReferenceSpec)
     controller: ControllerSpec = field(default_factory=ControllerSpec)
     metrics: MetricsSpec = field(default_factory=MetricsSpec)
+    robot: RobotSpec = field(default_factory=RobotSpec)
 
     def __post_init__(self) -> None:
         _set(self, "seed", _integer("seed", self.seed, minimum=0))

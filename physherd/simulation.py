@@ -171,10 +171,11 @@ class Simulation:
             if not last:
                 self.world.step(cmd.velocity)
                 vu, vx = self.world.herder_velocity, self.world.evader_velocity
+                heading = self.world.herder_heading
             # the final instant keeps the velocities of the last period
             acc.update(obs.t, obs.evaders, obs.reference, vx, vu)
             if recorder is not None and recorder.wants(k):
-                recorder.record(obs, cmd, vu)
+                recorder.record(obs, cmd, vu, heading)
             if on_step is not None:
                 on_step(k, obs, cmd)
             if last:

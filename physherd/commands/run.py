@@ -26,6 +26,8 @@ def add_scenario_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--backend", choices=BACKENDS, help="world to simulate in")
     p.add_argument("--duration", type=float, metavar="SECONDS", help="simulated time (default 400)")
     p.add_argument("--dt", type=float, metavar="SECONDS", help="control period T (default 0.04)")
+    p.add_argument("--robot", choices=("holonomic", "unicycle"),
+                   help="herder robot model (default holonomic, the paper's)")
     p.add_argument("--controller-model", choices=("reduced", "full"),
                    help="controller's model of the controlled evaders")
     p.add_argument("--feedforward", action="store_true", default=None,
@@ -39,7 +41,7 @@ def add_scenario_arguments(p: argparse.ArgumentParser) -> None:
 _FLAG_KEYS = {
     "model": "herd.model", "evaders": "herd.count", "herders": "herders.count",
     "seed": "seed", "backend": "backend", "duration": "duration", "dt": "dt",
-    "controller_model": "controller.model", "feedforward": "controller.feedforward",
+    "robot": "robot.model", "controller_model": "controller.model", "feedforward": "controller.feedforward",
     "gain_F": "controller.F", "gain_H": "controller.H",
 }
 

@@ -66,6 +66,12 @@ class World(ABC):
     def herder_velocity(self) -> np.ndarray:
         """Herder velocities (n, 2) over the last step [m/s]."""
 
+    @property
+    def herder_heading(self) -> np.ndarray:
+        """Herder headings (n,) [rad]; by default the direction of their velocity."""
+        v = self.herder_velocity
+        return np.arctan2(v[:, 1], v[:, 0])
+
     def stats(self) -> dict[str, Any]:
         """Per-run statistics of this world for ``metrics.json`` (none by default)."""
         return {}

@@ -3,7 +3,9 @@
 Each control period T: ``v_j = sat(f_j(x, u), v_max)`` for every evader and
 ``v_i = sat(udot_i, v_max)`` for every herder (norm clamps, NOTES §2), then
 ``x += T v`` and ``u += T udot`` simultaneously from the state at the start of
-the period, as in the authors' simulation.
+the period, as in the authors' simulation.  The herders' motion comes from
+their robot model (:mod:`physherd.robots`); the default holonomic robot with
+no acceleration limit is exactly ``u += T sat(udot, v_max)``.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ import numpy as np
 from controllers.implicit import saturate
 
 from ..evaders import Herd
+from ..robots import initial_headings, make_robot
 from .base import World
 
 __all__ = ["KinematicWorld"]
@@ -30,13 +33,16 @@ class KinematicWorld(World):
         self._u = np.array(herders, dtype=float)
         self._vx = np.zeros_like(self._x)
         self._vu = np.zeros_like(self._u)
+        self.robot = make_robot(self.scenario)
+        self.robot.reset(initial_headings(self._u, self.scenario.herders.center))
 
     def step(self, herder_velocity: np.ndarray) -> None:
         s = self.scenario
         self._vx = saturate(self.herd.velocity(self._x, self._u), s.herd.v_max)
-        self._vu = saturate(np.asarray(herder_velocity, dtype=float), s.herders.v_max)
+        motion = self.robot.track(herder_velocity)
+        self._vu = motion.velocity
         self._x = self._x + s.dt * self._vx
-        self._u = self._u + s.dt * self._vu
+        self._u = self._u + motion.displacement
 
     @property
     def evaders(self) -> np.ndarray:
@@ -53,3 +59,7 @@ class KinematicWorld(World):
     @property
     def herder_velocity(self) -> np.ndarray:
         return self._vu.copy()
+
+    @property
+    def herder_heading(self) -> np.ndarray:
+        return self.robot.heading

@@ -1,0 +1,76 @@
+"""The interface of a herder robot model: how a commanded velocity is realised.
+
+The implicit controller commands each herder's velocity ``udot_i`` once per
+control period T.  A robot model turns that command into the motion the
+robot really makes over the period, within its limits (speed, acceleration,
+turn rate, non-holonomy), and keeps the robot's own state (velocity, heading).
+Worlds call it once per period; the physics world may re-apply its result on
+every sub-step.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+__all__ = ["RobotModel", "Motion"]
+
+
+@dataclass(frozen=True)
+class Motion:
+    """What the robots do over one control period.
+
+    Attributes
+    ----------
+    displacement : ndarray, shape (n, 2)
+        Exact displacement of each robot's centre over the period [m].
+    velocity : ndarray, shape (n, 2)
+        Linear velocity at the end of the period [m/s].
+    heading : ndarray, shape (n,)
+        Heading at the end of the period [rad].
+    speed : ndarray, shape (n,)
+        Signed forward speed (unicycle) or speed (holonomic) [m/s].
+    turn_rate : ndarray, shape (n,)
+        Turn rate over the period [rad/s].
+    """
+
+    displacement: np.ndarray
+    velocity: np.ndarray
+    heading: np.ndarray
+    speed: np.ndarray
+    turn_rate: np.ndarray
+
+
+class RobotModel(ABC):
+    """A herder robot model.
+
+    Parameters
+    ----------
+    v_max : float
+        Speed limit [m/s].
+    dt : float
+        Control period T [s].
+    """
+
+    #: Name of the model (``--robot``).
+    name: ClassVar[str]
+
+    def __init__(self, v_max: float, dt: float) -> None:
+        self.v_max = v_max
+        self.dt = dt
+
+    @abstractmethod
+    def reset(self, heading: np.ndarray) -> None:
+        """Start at rest with the given headings (n,) [rad]."""
+
+    @abstractmethod
+    def track(self, command: np.ndarray) -> Motion:
+        """Realise the commanded velocities (n, 2) over one period; updates the state."""
+
+    @property
+    @abstractmethod
+    def heading(self) -> np.ndarray:
+        """Current headings (n,) [rad]."""

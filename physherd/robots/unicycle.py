@@ -1,0 +1,94 @@
+"""Unicycle (differential-drive) herders.
+
+State per robot: position q, heading theta, forward speed v and turn rate w.
+Inputs: v in [-v_max, v_max] (or [0, v_max] when reversing is off) and
+|w| <= omega_max, with acceleration limits |dv/dt| <= a_max and
+|dw/dt| <= alpha_max (0 = no limit).
+
+Tracking law (feedback linearisation of a point ahead of the axle): the point
+``p = q + l [cos theta, sin theta]`` moves with
+``pdot = R(theta) diag(1, l) [v, w]``, so the commanded velocity ``udot`` is
+met exactly, where the limits allow, by
+
+    v* = cos(theta) udot_x + sin(theta) udot_y
+    w* = (-sin(theta) udot_x + cos(theta) udot_y) / l
+
+which are then clipped to the speed and turn-rate limits and reached within
+the acceleration limits.  Over the period the robot moves on the exact arc
+of constant (v, w), so it never slides sideways: its velocity is always along
+its heading.  The herder position the controller sees (and the evaders flee
+from) is the robot's centre q.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .base import Motion, RobotModel
+
+__all__ = ["Unicycle"]
+
+
+class Unicycle(RobotModel):
+    """Differential-drive robot tracking velocity commands with a look-ahead point.
+
+    Parameters
+    ----------
+    v_max : float
+        Forward speed limit [m/s].
+    dt : float
+        Control period [s].
+    omega_max : float
+        Turn-rate limit [rad/s].
+    a_max : float
+        Forward acceleration limit [m/s^2]; 0 = none.
+    alpha_max : float
+        Angular acceleration limit [rad/s^2]; 0 = none.
+    lookahead : float
+        Distance l of the tracked point ahead of the axle [m].
+    reverse : bool
+        Allow negative forward speed (v in [-v_max, v_max]); else [0, v_max].
+    """
+
+    name = "unicycle"
+
+    def __init__(self, v_max: float, dt: float, omega_max: float = 3.0, a_max: float = 4.0,
+                 alpha_max: float = 0.0, lookahead: float = 0.5, reverse: bool = True) -> None:
+        super().__init__(v_max, dt)
+        self.omega_max = omega_max
+        self.a_max = a_max
+        self.alpha_max = alpha_max
+        self.lookahead = lookahead
+        self.reverse = reverse
+
+    def reset(self, heading: np.ndarray) -> None:
+        self._theta = np.array(heading, dtype=float)
+        self._v = np.zeros(len(self._theta))
+        self._w = np.zeros(len(self._theta))
+
+    def track(self, command: np.ndarray) -> Motion:
+        cmd = np.asarray(command, dtype=float)
+        c, s = np.cos(self._theta), np.sin(self._theta)
+        v_star = c * cmd[:, 0] + s * cmd[:, 1]
+        w_star = (-s * cmd[:, 0] + c * cmd[:, 1]) / self.lookahead
+        v_star = np.clip(v_star, -self.v_max if self.reverse else 0.0, self.v_max)
+        w_star = np.clip(w_star, -self.omega_max, self.omega_max)
+        dt = self.dt
+        if self.a_max > 0:
+            v_star = self._v + np.clip(v_star - self._v, -self.a_max * dt, self.a_max * dt)
+        if self.alpha_max > 0:
+            w_star = self._w + np.clip(w_star - self._w, -self.alpha_max * dt, self.alpha_max * dt)
+        self._v, self._w = v_star, w_star
+        theta0 = self._theta
+        dtheta = w_star * dt
+        # exact arc: chord length v dt sinc(dtheta/2), along theta0 + dtheta/2
+        chord = v_star * dt * np.sinc(dtheta / (2 * np.pi))
+        mid = theta0 + 0.5 * dtheta
+        disp = np.column_stack([chord * np.cos(mid), chord * np.sin(mid)])
+        self._theta = np.angle(np.exp(1j * (theta0 + dtheta)))
+        vel = np.column_stack([v_star * np.cos(self._theta), v_star * np.sin(self._theta)])
+        return Motion(disp, vel, self._theta.copy(), v_star.copy(), w_star.copy())
+
+    @property
+    def heading(self) -> np.ndarray:
+        return self._theta.copy()
