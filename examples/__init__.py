@@ -1,0 +1,1 @@
+"""Runnable studies: ``python -m examples.NAME`` from the repository root."""
