@@ -74,3 +74,20 @@ class RobotModel(ABC):
     @abstractmethod
     def heading(self) -> np.ndarray:
         """Current headings (n,) [rad]."""
+
+    @abstractmethod
+    def velocity_at(self, s: float) -> np.ndarray:
+        """Velocity (n, 2) at fraction ``s`` in [0, 1] of the last tracked period [m/s].
+
+        Its integral over the period is :attr:`Motion.displacement`; the
+        physics world imposes it (or servoes the bodies to it) sub-step by
+        sub-step.
+        """
+
+    def constrain(self, velocity: np.ndarray, s: float) -> np.ndarray:
+        """Remove from body velocities (n, 2) what the robot cannot do (none by default).
+
+        Called by the physics world after each sub-step at fraction ``s`` of the
+        period, when contacts may have pushed the bodies.
+        """
+        return velocity

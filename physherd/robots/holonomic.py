@@ -41,6 +41,7 @@ class Holonomic(RobotModel):
     def reset(self, heading: np.ndarray) -> None:
         self._heading = np.array(heading, dtype=float)
         self._v = np.zeros((len(self._heading), 2))
+        self._v_start = self._v
 
     def track(self, command: np.ndarray) -> Motion:
         target = saturate(np.asarray(command, dtype=float), self.v_max)
@@ -55,8 +56,13 @@ class Holonomic(RobotModel):
         moving = speed > 1e-12
         self._heading = np.where(moving, np.arctan2(v_new[:, 1], v_new[:, 0]), old)
         turn = np.angle(np.exp(1j * (self._heading - old))) / self.dt
-        self._v = v_new
+        self._v_start, self._v = self._v, v_new
         return Motion(disp, v_new.copy(), self._heading.copy(), speed, turn)
+
+    def velocity_at(self, s: float) -> np.ndarray:
+        if self.a_max > 0:
+            return self._v_start + s * (self._v - self._v_start)
+        return self._v.copy()
 
     @property
     def heading(self) -> np.ndarray:

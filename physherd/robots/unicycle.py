@@ -65,6 +65,7 @@ class Unicycle(RobotModel):
         self._theta = np.array(heading, dtype=float)
         self._v = np.zeros(len(self._theta))
         self._w = np.zeros(len(self._theta))
+        self._theta0 = self._theta.copy()
 
     def track(self, command: np.ndarray) -> Motion:
         cmd = np.asarray(command, dtype=float)
@@ -79,7 +80,7 @@ class Unicycle(RobotModel):
         if self.alpha_max > 0:
             w_star = self._w + np.clip(w_star - self._w, -self.alpha_max * dt, self.alpha_max * dt)
         self._v, self._w = v_star, w_star
-        theta0 = self._theta
+        theta0 = self._theta0 = self._theta
         dtheta = w_star * dt
         # exact arc: chord length v dt sinc(dtheta/2), along theta0 + dtheta/2
         chord = v_star * dt * np.sinc(dtheta / (2 * np.pi))
@@ -92,3 +93,16 @@ class Unicycle(RobotModel):
     @property
     def heading(self) -> np.ndarray:
         return self._theta.copy()
+
+    def _heading_at(self, s: float) -> np.ndarray:
+        return self._theta0 + self._w * (s * self.dt)
+
+    def velocity_at(self, s: float) -> np.ndarray:
+        th = self._heading_at(s)
+        return self._v[:, None] * np.column_stack([np.cos(th), np.sin(th)])
+
+    def constrain(self, velocity: np.ndarray, s: float) -> np.ndarray:
+        """Keep only the velocity along the heading: wheels do not slide sideways."""
+        th = self._heading_at(s)
+        e = np.column_stack([np.cos(th), np.sin(th)])
+        return e * np.einsum("ij,ij->i", velocity, e)[:, None]
