@@ -116,3 +116,42 @@ def test_robot_spec_validation():
         RobotSpec(model="tank")
     with pytest.raises(ConfigError, match="robot.omega_max must be > 0"):
         RobotSpec(omega_max=0.0)
+
+
+def _physics_unicycle_sim(duration=20.0, m=40, **physics):
+    overrides = {"backend": "physics", "duration": duration, "herd.count": m,
+                 "robot.model": "unicycle"}
+    overrides.update({f"physics.{k}": v for k, v in physics.items()})
+    return Simulation(Scenario().replace(overrides))
+
+
+def test_physics_unicycle_bodies_never_slide_sideways():
+    sim = _physics_unicycle_sim()
+    sim.reset()
+    world = sim.world
+    worst = 0.0
+    for _ in range(300):
+        sim.step()
+        _, herders = world.bodies
+        v = np.array([b.velocity for b in herders])
+        th = world.herder_heading
+        lateral = -np.sin(th) * v[:, 0] + np.cos(th) * v[:, 1]
+        worst = max(worst, float(np.abs(lateral).max()))
+        assert np.linalg.norm(v, axis=1).max() <= 4.0 * (1 + 1e-12)
+    assert worst <= 1e-9
+
+
+def test_physics_unicycle_run_herds_within_limits():
+    sim = _physics_unicycle_sim(duration=30.0)
+    rec = Recorder(sim.scenario.steps, 40, 4, np.zeros(40))
+    res = sim.run(recorder=rec)
+    a = rec.arrays()
+    assert res.complete and np.isfinite(a["herders"]).all()
+    assert res.metrics["max_herder_speed"] <= 4.0 * (1 + 1e-12)
+    # per period, the herder moves (nearly) along its heading: sideways drift
+    # is what the sub-steps' changing heading leaves, far below the motion
+    th0, th1 = a["herder_heading"][:-2], a["herder_heading"][1:-1]
+    mid = th0 + 0.5 * np.angle(np.exp(1j * (th1 - th0)))
+    d = np.diff(a["herders"], axis=0)[1:]
+    lateral = -np.sin(mid) * d[..., 0] + np.cos(mid) * d[..., 1]
+    assert np.abs(lateral).max() <= 0.02 * 4.0 * 0.04
