@@ -36,6 +36,9 @@ class Observation:
         xdot*(t) [m/s].
     reference_acceleration : ndarray, shape (2,)
         xddot*(t) [m/s^2].
+    herder_heading : ndarray, shape (n,), optional
+        The herders' own headings [rad] (a robot knows its pose; the
+        controller does not use it, the recorder and renderer do).
     """
 
     t: float
@@ -44,6 +47,7 @@ class Observation:
     reference: np.ndarray
     reference_velocity: np.ndarray
     reference_acceleration: np.ndarray
+    herder_heading: np.ndarray | None = None
 
 
 @dataclass(frozen=True)

@@ -11,7 +11,7 @@ key                       shape           meaning
 ``evaders``               [K, m, 2]       evader positions [m]
 ``herders``               [K, n, 2]       herder positions [m]
 ``herder_velocity``       [K, n, 2]       herder velocity over the next period [m/s]
-``herder_heading``        [K, n]          herder heading after that period [rad]
+``herder_heading``        [K, n]          herder heading at t [rad]
 ``reference``             [K, 2]          x*(t) [m]
 ``reference_velocity``    [K, 2]          xdot*(t) [m/s]
 ``controlled``            [K, n]          controlled evaders, padded with -1
@@ -82,20 +82,21 @@ class Recorder:
         """Whether the instant after ``step`` periods is recorded."""
         return step % self.record_every == 0 or step == self.steps
 
-    def record(self, obs: Observation, cmd: Command, herder_velocity: np.ndarray,
-               herder_heading: np.ndarray | None = None) -> None:
-        """Store one instant: what was observed, the assignment, the motion applied.
+    def record(self, obs: Observation, cmd: Command, herder_velocity: np.ndarray) -> None:
+        """Store one instant: what was observed, the assignment, the velocity applied.
 
-        ``herder_heading`` defaults to the direction of ``herder_velocity``.
+        The herders' headings come from the observation (the direction of
+        ``herder_velocity`` if it has none).
         """
         k = self.size
         self.t[k] = obs.t
         self.evaders[k] = obs.evaders
         self.herders[k] = obs.herders
         self.herder_velocity[k] = herder_velocity
-        if herder_heading is None:
-            herder_heading = np.arctan2(herder_velocity[:, 1], herder_velocity[:, 0])
-        self.herder_heading[k] = herder_heading
+        heading = obs.herder_heading
+        if heading is None:
+            heading = np.arctan2(herder_velocity[:, 1], herder_velocity[:, 0])
+        self.herder_heading[k] = heading
         self.reference[k] = obs.reference
         self.reference_velocity[k] = obs.reference_velocity
         a = cmd.assignment

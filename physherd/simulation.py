@@ -141,6 +141,7 @@ class Simulation:
             reference=self.reference.position(t),
             reference_velocity=self.reference.velocity(t),
             reference_acceleration=self.reference.acceleration(t),
+            herder_heading=self.world.herder_heading,
         )
 
     def act(self) -> Command:
@@ -187,11 +188,10 @@ class Simulation:
             if not last:
                 self.world.step(cmd.velocity)
                 vu, vx = self.world.herder_velocity, self.world.evader_velocity
-                heading = self.world.herder_heading
             # the final instant keeps the velocities of the last period
             acc.update(obs.t, obs.evaders, obs.reference, vx, vu)
             if recorder is not None and recorder.wants(k):
-                recorder.record(obs, cmd, vu, heading)
+                recorder.record(obs, cmd, vu)
             if on_step is not None:
                 on_step(k, obs, cmd)
             if last:

@@ -104,7 +104,8 @@ def test_unicycle_run_records_headings_consistent_with_motion():
     a = rec.arrays()
     assert np.isfinite(a["herder_heading"]).all()
     v = a["herder_velocity"][:-1]
-    side = -np.sin(a["herder_heading"][:-1]) * v[..., 0] + np.cos(a["herder_heading"][:-1]) * v[..., 1]
+    th = a["herder_heading"][1:]  # heading at the end of each period
+    side = -np.sin(th) * v[..., 0] + np.cos(th) * v[..., 1]
     assert np.abs(side).max() <= 1e-9
     assert res.metrics["max_herder_speed"] <= 4.0 * (1 + 1e-12)
 
@@ -150,8 +151,27 @@ def test_physics_unicycle_run_herds_within_limits():
     assert res.metrics["max_herder_speed"] <= 4.0 * (1 + 1e-12)
     # per period, the herder moves (nearly) along its heading: sideways drift
     # is what the sub-steps' changing heading leaves, far below the motion
-    th0, th1 = a["herder_heading"][:-2], a["herder_heading"][1:-1]
+    th0, th1 = a["herder_heading"][:-1], a["herder_heading"][1:]
     mid = th0 + 0.5 * np.angle(np.exp(1j * (th1 - th0)))
-    d = np.diff(a["herders"], axis=0)[1:]
+    d = np.diff(a["herders"], axis=0)
     lateral = -np.sin(mid) * d[..., 0] + np.cos(mid) * d[..., 1]
     assert np.abs(lateral).max() <= 0.02 * 4.0 * 0.04
+
+
+def test_renderer_draws_the_recorded_heading(tmp_path):
+    """A saved unicycle run's frames show its recorded headings, not a guess from motion."""
+    from physherd.render.history import History
+    from physherd.render.instant import load_run
+    from physherd.runner import run_to_folder
+
+    s = Scenario().replace({"backend": "kinematic", "duration": 4.0, "herd.count": 20,
+                            "robot.model": "unicycle"})
+    run_to_folder(s, tmp_path / "r")
+    run = load_run(tmp_path / "r")
+    hist = History(run.scenario, trail=2.0)
+    with np.load(tmp_path / "r" / "trajectory.npz") as z:
+        headings = z["herder_heading"]
+    for k in (0, 50, len(run) - 1):
+        inst = run.instant(k)
+        hist.add(inst)
+        np.testing.assert_allclose(hist.heading, np.column_stack([np.cos(headings[k]), np.sin(headings[k])]))

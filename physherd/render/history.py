@@ -33,8 +33,10 @@ class History:
         Minimum time between stored points of the trails [s] (the trails
         always end at the latest positions).
     heading_window : float
-        A herder's heading is the direction of its displacement over this
-        last stretch of time [s] (the previous heading while it stands still).
+        For runs that did not record headings: a herder's heading is the
+        direction of its displacement over this last stretch of time [s]
+        (the previous heading while it stands still).  Recorded headings
+        (``herder_heading``) are drawn as they are.
 
     Attributes
     ----------
@@ -66,12 +68,15 @@ class History:
         self._recent.append((inst.t, inst.herders))
         while self._recent[0][0] < inst.t - self.heading_window - 1e-9:
             self._recent.popleft()
-        step = inst.herders - self._recent[0][1]
-        norm = np.linalg.norm(step, axis=1)
-        moved = norm > 1e-6
-        if self.heading is None:
-            self.heading = np.full_like(step, np.nan)
-        self.heading[moved] = step[moved] / norm[moved, None]
+        if inst.heading is not None:
+            self.heading = np.column_stack([np.cos(inst.heading), np.sin(inst.heading)])
+        else:
+            step = inst.herders - self._recent[0][1]
+            norm = np.linalg.norm(step, axis=1)
+            moved = norm > 1e-6
+            if self.heading is None:
+                self.heading = np.full_like(step, np.nan)
+            self.heading[moved] = step[moved] / norm[moved, None]
         self._latest = both
         if not self._times or inst.t >= self._times[-1] + self.trail_step - 1e-9:
             self._times.append(inst.t)

@@ -44,6 +44,8 @@ class Instant:
         KMeans centres [m].
     controlled : ndarray of int, shape (p,)
         The controlled evaders (Eq. 13).
+    heading : ndarray, shape (n,), or None
+        The herders' headings [rad], when the run recorded them.
     """
 
     t: float
@@ -54,6 +56,7 @@ class Instant:
     labels: np.ndarray
     centres: np.ndarray
     controlled: np.ndarray
+    heading: np.ndarray | None = None
 
 
 def instant_from_step(obs: Observation, cmd: Command, dtype: Any = np.float64) -> Instant:
@@ -78,6 +81,8 @@ def instant_from_step(obs: Observation, cmd: Command, dtype: Any = np.float64) -
         labels=np.asarray(a.labels, dtype=np.int32).astype(np.intp),
         centres=np.asarray(a.centres, dtype=np.float64).copy(),
         controlled=np.asarray(a.controlled, dtype=np.int32).astype(np.intp),
+        heading=(None if obs.herder_heading is None
+                 else np.asarray(obs.herder_heading, dtype=dtype).astype(np.float64)),
     )
 
 
@@ -132,6 +137,8 @@ class SavedRun:
             labels=np.asarray(a["hull_labels"][lo:hi]).astype(np.intp),
             centres=centres[np.isfinite(centres[:, 0])],
             controlled=controlled[controlled >= 0].astype(np.intp),
+            heading=(np.asarray(a["herder_heading"][k], dtype=np.float64)
+                     if "herder_heading" in a else None),
         )
 
     def nearest(self, t: float) -> int:
