@@ -158,15 +158,14 @@ def cmd_plot() -> None:
                 ax.plot(xs, [r["metrics"][metric] for r in phys], "o-", label="physics")
                 if axis == "radius" and kin:
                     ax.axhline(kin[0]["metrics"][metric], color="k", ls="--", label="kinematic")
+                elif kin:
+                    ax.plot([r["v_max"] for r in kin], [r["metrics"][metric] for r in kin], "s--k",
+                            label="kinematic")
                 if axis == "radius" and metric == "L_sigma":
                     m = CASES[case]["herd.count"]
                     rr = [x / 50 for x in range(1, 51)]
                     ax.plot(rr, [packing_floor(m, x) for x in rr], ":", color="gray",
                             label="densest packing")
-
-                elif kin:
-                    ax.plot([r["v_max"] for r in kin], [r["metrics"][metric] for r in kin], "s--k",
-                            label="kinematic")
                 if metric == "L_sigma":
                     ax.axhline(100.0, color="tab:orange", lw=0.8, label="yellow above (100 m$^2$)")
                 else:
