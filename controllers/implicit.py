@@ -27,9 +27,14 @@ __all__ = ["ImplicitController", "saturate", "implicit_jacobians"]
 
 
 def saturate(v: np.ndarray, v_max: float) -> np.ndarray:
-    """Clamp the norm of each row of ``v`` to ``v_max``, keeping its direction."""
+    """Clamp the norm of each row of ``v`` to ``v_max``, keeping its direction.
+
+    Rows at or under ``v_max`` are returned unchanged; a non-finite row stays
+    non-finite (it is not clamped away, so the run's watchdog sees it).
+    """
     speed = np.sqrt(np.einsum("ij,ij->i", v, v))
-    scale = np.minimum(1.0, v_max / np.maximum(speed, 1e-300))
+    scale = np.ones_like(speed)
+    np.divide(v_max, speed, out=scale, where=speed > v_max)
     return v * scale[:, None]
 
 

@@ -9,6 +9,7 @@ with one clear line.
 from __future__ import annotations
 
 import json
+import math
 import os
 import tempfile
 from pathlib import Path
@@ -18,7 +19,7 @@ import numpy as np
 
 from .errors import ConfigError
 
-__all__ = ["atomic_write", "write_json", "write_npz", "ensure_dir"]
+__all__ = ["atomic_write", "write_json", "write_npz", "ensure_dir", "json_safe"]
 
 
 def _umask() -> int:
@@ -28,14 +29,30 @@ def _umask() -> int:
 
 
 def ensure_dir(path: str | Path) -> Path:
-    """Create the folder ``path`` (and parents), or raise ConfigError."""
+    """Create the folder ``path`` (and parents) and check that it is writable.
+
+    Writability is probed by creating and removing a temporary file, so an
+    unwritable folder is reported before any work starts, not after it.
+
+    Raises
+    ------
+    ConfigError
+        If ``path`` exists but is not a folder, cannot be created, or is not
+        writable.
+    """
     p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise ConfigError(f"output path {p} exists and is not a folder")
     try:
         p.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise ConfigError(f"cannot create output folder {p}: {exc.strerror or exc}") from None
-    if not p.is_dir():
-        raise ConfigError(f"output path {p} is not a folder")
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".physherd-probe.", dir=p)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise ConfigError(f"output folder {p} is not writable: {exc.strerror or exc}") from None
     return p
 
 
@@ -63,9 +80,24 @@ def atomic_write(path: str | Path, write: Callable[[IO[bytes]], None]) -> Path:
     return p
 
 
+def json_safe(data: Any) -> Any:
+    """``data`` with every non-finite float replaced by None (JSON ``null``).
+
+    Strict JSON has no NaN or Infinity; an undefined metric (e.g. L_mu of a
+    run stopped before its window) is written as ``null``.
+    """
+    if isinstance(data, float):
+        return data if math.isfinite(data) else None
+    if isinstance(data, dict):
+        return {k: json_safe(v) for k, v in data.items()}
+    if isinstance(data, (list, tuple)):
+        return [json_safe(v) for v in data]
+    return data
+
+
 def write_json(path: str | Path, data: Any) -> Path:
-    """Write ``data`` as indented JSON, atomically."""
-    text = json.dumps(data, indent=2, sort_keys=False, allow_nan=True) + "\n"
+    """Write ``data`` as indented strict JSON (non-finite floats as null), atomically."""
+    text = json.dumps(json_safe(data), indent=2, sort_keys=False, allow_nan=False) + "\n"
     return atomic_write(path, lambda fh: fh.write(text.encode("utf-8")))
 
 

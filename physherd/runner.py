@@ -16,28 +16,32 @@ from typing import Any, Callable, Iterator
 import numpy as np
 
 from .io import ensure_dir, write_json, write_npz
+from .preflight import check_run
 from .observation import Command, Observation
 from .recorder import Recorder
 from .scenario import Scenario
 from .simulation import RunResult, Simulation
 
-__all__ = ["run_to_folder", "stop_on_signals", "METRICS_FILE", "TRAJECTORY_FILE"]
+__all__ = ["run_to_folder", "stop_on_signals", "received_signal", "METRICS_FILE", "TRAJECTORY_FILE"]
 
 METRICS_FILE = "metrics.json"
 TRAJECTORY_FILE = "trajectory.npz"
 
 
 @contextmanager
-def stop_on_signals() -> Iterator[Callable[[], bool]]:
+def stop_on_signals() -> Iterator[Callable[[], str | bool]]:
     """Turn SIGINT and SIGTERM into a polled stop flag for the duration.
 
-    Yields a ``should_stop()`` callable for :meth:`Simulation.run`.  Outside
-    the main thread (where handlers cannot be installed) the flag never rises.
+    Yields a ``should_stop()`` callable for :meth:`Simulation.run`: False
+    until a signal arrives, then the signal's name (``"SIGINT"`` or
+    ``"SIGTERM"``); :func:`received_signal` gives its number.  Outside the
+    main thread (where handlers cannot be installed) the flag never rises.
     """
-    flag = {"stop": False}
+    flag: dict[str, Any] = {"stop": False}
 
     def handler(signum: int, frame: Any) -> None:
-        flag["stop"] = True
+        if not flag["stop"]:
+            flag["stop"] = signal.Signals(signum).name
 
     previous = {}
     try:
@@ -50,6 +54,12 @@ def stop_on_signals() -> Iterator[Callable[[], bool]]:
     finally:
         for sig, old in previous.items():
             signal.signal(sig, old)
+
+
+def received_signal(should_stop: Callable[[], str | bool]) -> int | None:
+    """The number of the signal a :func:`stop_on_signals` flag received, or None."""
+    name = should_stop()
+    return int(signal.Signals[name]) if isinstance(name, str) else None
 
 
 def run_to_folder(scenario: Scenario, out: str | Path, *, trajectory: bool = True,
@@ -83,8 +93,12 @@ def run_to_folder(scenario: Scenario, out: str | Path, *, trajectory: bool = Tru
     Raises
     ------
     ConfigError
-        If the folder cannot be created or written.
+        Before the run: if the folder cannot be created or is not writable,
+        ``record_every`` is below 1, or the run would not fit in memory
+        (:func:`~physherd.preflight.check_run`).  After it: if a result file
+        cannot be written (e.g. a full disk); no partial file is left.
     """
+    check_run(scenario, trajectory, record_every, float32)
     folder = ensure_dir(out)
     sim = Simulation(scenario)
     recorder = None

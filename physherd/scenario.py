@@ -18,6 +18,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
+import numbers
 import tomllib
 from dataclasses import dataclass, field, fields
 from pathlib import Path
@@ -40,11 +41,22 @@ __all__ = [
 HERD_MODELS = ("inverse", "exponential", "mix")
 BACKENDS = ("kinematic",)
 CONTROLLER_MODELS = ("reduced", "full")
+#: Upper bound on the number of control periods of a run (duration / dt).
+MAX_STEPS = 10**9
+
+
+def _kind(value: Any) -> str:
+    """How a wrong value is named in a message: tables and lists by kind, else repr."""
+    if isinstance(value, Mapping):
+        return "a table"
+    if isinstance(value, (list, tuple)):
+        return f"a list {list(value)!r}"
+    return repr(value)
 
 
 def _finite(name: str, value: Any, *, positive: bool = False, nonneg: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ConfigError(f"{name} must be a number, got {value!r}")
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ConfigError(f"{name} must be a number, got {_kind(value)}")
     v = float(value)
     if not math.isfinite(v):
         raise ConfigError(f"{name} must be finite, got {value!r}")
@@ -56,19 +68,20 @@ def _finite(name: str, value: Any, *, positive: bool = False, nonneg: bool = Fal
 
 
 def _integer(name: str, value: Any, *, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int):
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         if isinstance(value, float) and value.is_integer():
             value = int(value)
         else:
-            raise ConfigError(f"{name} must be a whole number, got {value!r}")
+            raise ConfigError(f"{name} must be a whole number, got {_kind(value)}")
     if value < minimum:
         raise ConfigError(f"{name} must be >= {minimum}, got {value!r}")
     return int(value)
 
 
 def _point(name: str, value: Any) -> tuple[float, float]:
-    if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or len(value) != 2:
-        raise ConfigError(f"{name} must be a pair [x, y] of numbers, got {value!r}")
+    if isinstance(value, (str, bytes, Mapping)) or not hasattr(value, "__len__") or len(value) != 2:
+        raise ConfigError(f"{name} must be a pair [x, y] of numbers, got {_kind(value)}")
+    value = tuple(value)
     return (_finite(f"{name}[0]", value[0]), _finite(f"{name}[1]", value[1]))
 
 
@@ -76,7 +89,7 @@ def _choice(name: str, value: Any, choices: tuple[str, ...]) -> str:
     if not isinstance(value, str) or value not in choices:
         hint = difflib.get_close_matches(str(value), choices, n=1)
         extra = f" (did you mean {hint[0]!r}?)" if hint else ""
-        raise ConfigError(f"{name} must be one of {', '.join(choices)}; got {value!r}{extra}")
+        raise ConfigError(f"{name} must be one of {', '.join(choices)}; got {_kind(value)}{extra}")
     return value
 
 
@@ -155,6 +168,9 @@ class HerdSpec:
         if p > 1.0:
             raise ConfigError(f"herd.mix_probability must be in [0, 1], got {p!r}")
         _set(self, "mix_probability", p)
+        if self.exponential_sigma < self.min_distance:
+            raise ConfigError(f"herd.exponential_sigma ({self.exponential_sigma!r} m) must be >= "
+                              f"herd.min_distance ({self.min_distance!r} m)")
 
 
 @dataclass(frozen=True)
@@ -319,6 +335,13 @@ class Scenario:
         World that simulates the herd (see :data:`BACKENDS`).
     herd, herders, reference, controller, metrics
         The sections, see their classes.
+
+    Raises
+    ------
+    ConfigError
+        If any value is invalid (wrong type, not finite, out of range, a
+        duration that is not a whole number of periods dt); every section
+        class validates its own fields the same way when it is built.
     """
 
     seed: int = 0
@@ -337,6 +360,12 @@ class Scenario:
         _set(self, "dt", _finite("dt", self.dt, positive=True))
         if self.dt > self.duration:
             raise ConfigError(f"dt ({self.dt} s) must not exceed duration ({self.duration} s)")
+        periods = self.duration / self.dt
+        if not math.isfinite(periods) or periods > MAX_STEPS:
+            raise ConfigError(f"duration / dt = {periods:.3g} control periods; at most {MAX_STEPS:.0e}")
+        if abs(periods - round(periods)) > 1e-6 * periods:
+            raise ConfigError(f"duration ({self.duration} s) must be a whole number of control "
+                              f"periods dt ({self.dt} s); got {periods:.6g}")
         _set(self, "backend", _choice("backend", self.backend, BACKENDS))
         for name, cls in _SECTIONS.items():
             if not isinstance(getattr(self, name), cls):
@@ -393,10 +422,25 @@ class Scenario:
         return cls(**kwargs)
 
     def replace(self, overrides: Mapping[str, Any]) -> "Scenario":
-        """A copy with dotted-key overrides, e.g. ``{"herd.count": 300, "seed": 2}``."""
+        """A copy with dotted-key overrides, e.g. ``{"herd.count": 300, "seed": 2}``.
+
+        Raises
+        ------
+        ConfigError
+            If ``overrides`` is not a mapping of dotted keys, names an unknown
+            key (naming the closest valid one) or gives an invalid value.
+        """
+        if not isinstance(overrides, Mapping):
+            raise ConfigError(f"overrides must be a mapping of dotted keys to values, "
+                              f"got {_kind(overrides)}")
         data = self.to_dict()
         for key, value in overrides.items():
+            if not isinstance(key, str):
+                raise ConfigError(f"override: keys must be strings like 'herd.count', got {key!r}")
             section, _, sub = key.partition(".")
+            if not sub and key in _SECTIONS:
+                raise ConfigError(f"override: {key!r} is a section; set one of its keys, "
+                                  f"e.g. '{key}.{fields(_SECTIONS[key])[0].name}'")
             if sub:
                 if section not in _SECTIONS or not isinstance(data.get(section), dict):
                     _unknown("override", key, _all_keys())
@@ -423,6 +467,10 @@ def _all_keys() -> list[str]:
 
 def _unknown(source: str, key: str, valid: list[str]) -> None:
     last = key.rpartition(".")[2]
+    if "." not in key:  # a misspelt section name is closest to the section
+        section = difflib.get_close_matches(key, list(_SECTIONS), n=1, cutoff=0.6)
+        if section:
+            raise ConfigError(f"{source}: unknown key {key!r} (did you mean [{section[0]}]?)")
     hint = difflib.get_close_matches(key, valid, n=1, cutoff=0.6)
     if not hint:
         by_leaf = {k.rpartition(".")[2]: k for k in valid}
@@ -457,4 +505,8 @@ def load_scenario(path: str | Path) -> Scenario:
         data = tomllib.loads(text.decode("utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise ConfigError(f"{p}: not valid TOML: {exc}") from None
-    return Scenario.from_dict(data, source=str(p))
+    try:
+        return Scenario.from_dict(data, source=str(p))
+    except ConfigError as exc:  # name the file in every message, once
+        msg = str(exc)
+        raise ConfigError(msg if msg.startswith(f"{p}:") else f"{p}: {msg}") from None

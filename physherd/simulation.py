@@ -19,6 +19,7 @@ import numpy as np
 
 from controllers.herding import HerdingController
 
+from .errors import ConfigError
 from .evaders import Herd, build_herd
 from .metrics import MetricsAccumulator
 from .observation import Command, Observation
@@ -26,6 +27,7 @@ from .recorder import Recorder
 from .reference import PaperReference
 from .runtime import limit_threads
 from .scenario import Scenario
+from .watchdog import Watchdog
 from .worlds import World, make_world
 
 __all__ = ["Simulation", "RunResult", "initial_positions", "run_scenario"]
@@ -63,12 +65,16 @@ class RunResult:
         False if the run stopped early (interrupted, or a non-finite state).
     error : str or None
         Why it stopped early.
+    stopped_by : {None, "request", "watchdog"}
+        What stopped it: ``should_stop`` (a signal, a caller) or the
+        watchdog (a non-finite value or an arithmetic failure).
     """
 
     metrics: dict[str, Any]
     recorder: Recorder | None
     complete: bool = True
     error: str | None = None
+    stopped_by: str | None = None
 
 
 class Simulation:
@@ -94,6 +100,9 @@ class Simulation:
     """
 
     def __init__(self, scenario: Scenario, world: World | None = None) -> None:
+        if not isinstance(scenario, Scenario):
+            raise ConfigError(f"Simulation needs a Scenario (see physherd.load_scenario), "
+                              f"got {type(scenario).__name__}")
         self.scenario = scenario
         self.world = world if world is not None else make_world(scenario)
         self.reference = PaperReference(scenario.reference)
@@ -141,8 +150,16 @@ class Simulation:
 
     def run(self, recorder: Recorder | None = None,
             on_step: Callable[[int, Observation, Command], None] | None = None,
-            should_stop: Callable[[], bool] | None = None) -> RunResult:
+            should_stop: Callable[[], bool | str] | None = None) -> RunResult:
         """Run the whole scenario from :meth:`reset`.
+
+        A :class:`~physherd.watchdog.Watchdog` checks the commanded herder
+        velocities before they are applied and the world's positions and
+        velocities after each step: the first NaN or infinity (or an
+        arithmetic failure in the controller or the world) ends the run,
+        incomplete, with everything before it recorded and the reason in
+        ``stop_reason``.  Floating-point warnings are not printed; the
+        watchdog reports their non-finite results instead.
 
         Parameters
         ----------
@@ -152,42 +169,74 @@ class Simulation:
             ``on_step(k, obs, cmd)`` after each instant k (progress bars, live
             rendering).
         should_stop : callable, optional
-            Polled each period; returning True ends the run early (incomplete).
+            Polled each period; a true result ends the run early (incomplete).
+            A string result names the cause (e.g. ``"SIGINT"``) in the reason.
 
         Returns
         -------
         RunResult
         """
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            return self._run(recorder, on_step, should_stop)
+
+    def _run(self, recorder: Recorder | None,
+             on_step: Callable[[int, Observation, Command], None] | None,
+             should_stop: Callable[[], bool | str] | None) -> RunResult:
         s = self.scenario
         start = time.perf_counter()
         obs = self.reset()
         acc = MetricsAccumulator(s.metrics, s.metrics_window)
-        complete, error = True, None
+        dog = Watchdog()
+        stopped_by = error = None
         steps = s.steps
+        vx = np.zeros_like(obs.evaders)
+        vu = np.zeros_like(obs.herders)
         k = 0
-        while True:
-            cmd = self.act()
-            last = k == steps
-            if not last:
-                self.world.step(cmd.velocity)
-                vu, vx = self.world.herder_velocity, self.world.evader_velocity
-            # the final instant keeps the velocities of the last period
+        kept: float | None = None  # time of the last instant recorded and scored
+        if not dog.check(obs.t, evader_positions=obs.evaders, herder_positions=obs.herders):
+            stopped_by, error = "watchdog", dog.reason
+        while stopped_by is None or stopped_by == "request":
+            # the final instant (or the one a stop request arrived at) is recorded
+            # without a step and keeps the velocities of the last period
+            last = k == steps or stopped_by == "request"
+            try:
+                cmd = self.act()
+            except (ArithmeticError, np.linalg.LinAlgError) as exc:
+                stopped_by, error = "watchdog", f"controller failed at t = {obs.t:.2f} s: {exc!r}"
+                break
+            if not last and dog.check(obs.t, herder_command=cmd.velocity):
+                try:
+                    self.world.step(cmd.velocity)
+                except (ArithmeticError, np.linalg.LinAlgError) as exc:
+                    dog.reason = f"world step failed at t = {obs.t:.2f} s: {exc!r}"
+                else:
+                    nvu, nvx = self.world.herder_velocity, self.world.evader_velocity
+                    if dog.check((k + 1) * s.dt, evader_velocity=nvx, herder_velocity=nvu,
+                                 evader_positions=self.world.evaders,
+                                 herder_positions=self.world.herders):
+                        vu, vx = nvu, nvx
+            if dog.reason is not None:
+                stopped_by, error = "watchdog", dog.reason
+            # instant k is finite: recorded even when the run stops at it
             acc.update(obs.t, obs.evaders, obs.reference, vx, vu)
-            if recorder is not None and recorder.wants(k):
+            kept = obs.t
+            if recorder is not None and (recorder.wants(k) or stopped_by):
                 recorder.record(obs, cmd, vu)
             if on_step is not None:
                 on_step(k, obs, cmd)
-            if last:
+            if last or stopped_by:
                 break
             self.step_count += 1
             k += 1
             obs = self.observation = self._observe()
-            if not (np.isfinite(obs.evaders).all() and np.isfinite(obs.herders).all()):
-                complete, error = False, f"non-finite state at t = {obs.t:.2f} s"
-                break
-            if should_stop is not None and should_stop():
-                complete, error = False, f"stopped at t = {obs.t:.2f} s"
-                break
+            stop = should_stop() if should_stop is not None else False
+            if stop:
+                cause = f"interrupted by {stop}" if isinstance(stop, str) else "stopped"
+                stopped_by, error = "request", f"{cause} at t = {obs.t:.2f} s"
+        if stopped_by == "watchdog":
+            saved = f"instants up to t = {kept:.2f} s are kept" if kept is not None else "nothing kept"
+            error = f"watchdog stopped the run: {error}; {saved}"
+        complete = stopped_by is None
         metrics = acc.result()
         metrics.update({
             "steps": k,
@@ -198,7 +247,7 @@ class Simulation:
         })
         if error:
             metrics["stop_reason"] = error
-        return RunResult(metrics, recorder, complete, error)
+        return RunResult(metrics, recorder, complete, error, stopped_by)
 
 
 def run_scenario(scenario: Scenario, **kwargs: Any) -> RunResult:

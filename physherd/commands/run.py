@@ -9,7 +9,7 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-from ..errors import ConfigError
+from ..errors import ConfigError, NonFiniteStateError
 from ..progress import ProgressBar
 from ..scenario import BACKENDS, HERD_MODELS, Scenario, load_scenario
 
@@ -110,13 +110,13 @@ def summary(metrics: dict[str, Any], s: Scenario, out: Path) -> str:
 def cmd_run(args: argparse.Namespace) -> int:
     from controllers.gains import check_gains
 
-    from ..io import ensure_dir
-    from ..runner import run_to_folder, stop_on_signals
+    from ..io import ensure_dir, json_safe
+    from ..preflight import check_run
+    from ..runner import received_signal, run_to_folder, stop_on_signals
 
     s = scenario_from_args(args)
-    if args.record_every < 1:
-        raise ConfigError(f"--record-every must be >= 1, got {args.record_every}")
     check_gains(s.controller.F, s.controller.H)
+    check_run(s, not args.no_trajectory, args.record_every, args.float32)
     out = ensure_dir(args.out or default_out(s))
     bar = ProgressBar(s.steps, label="physherd run", enabled=None if not args.quiet else False)
 
@@ -131,10 +131,13 @@ def cmd_run(args: argparse.Namespace) -> int:
                                should_stop=should_stop)
     bar.close()
     if args.json:
-        print(json.dumps(result.metrics, indent=2))
+        print(json.dumps(json_safe(result.metrics), indent=2))
     elif not args.quiet:
         print(summary(result.metrics, s, out))
+    if result.stopped_by == "watchdog":
+        raise NonFiniteStateError(f"{result.error}; partial results saved in {out}")
     if not result.complete:
         print(f"physherd run: {result.error}; partial results saved in {out}", file=sys.stderr)
-        return 130 if result.error and result.error.startswith("stopped") else 1
+        signum = received_signal(should_stop)
+        return 128 + signum if signum else 130
     return 0
