@@ -369,7 +369,8 @@ class Scenario:
         _set(self, "backend", _choice("backend", self.backend, BACKENDS))
         for name, cls in _SECTIONS.items():
             if not isinstance(getattr(self, name), cls):
-                raise ConfigError(f"{name} must be a {cls.__name__}")
+                raise ConfigError(f"{name} must be a {cls.__name__}, got {type(getattr(self, name)).__name__}"
+                                  f" (Scenario.from_dict builds one from nested tables)")
 
     @property
     def steps(self) -> int:
