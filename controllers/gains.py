@@ -67,7 +67,10 @@ def stability_condition(F: Any, H: Any) -> StabilityReport:
         raise ConfigError("F and H must be scalars or square matrices of the same size")
     eye = np.eye(f.shape[0])
     block = np.block([[-f, 0.5 * eye], [0.5 * eye, -h]])
-    eig = np.linalg.eigvalsh(0.5 * (block + block.T))
+    # eigenvalues scale with the matrix: scaling to unit size avoids overflow for huge gains
+    scale = float(np.abs(block).max())
+    unit = block / scale
+    eig = scale * np.linalg.eigvalsh(0.5 * (unit + unit.T))
     return StabilityReport(stable=bool(np.all(eig < 0)), eigenvalues=eig,
                            margin=float(-eig.max()))
 

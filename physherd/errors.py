@@ -1,9 +1,12 @@
 """Exceptions raised by physherd's Python API.
 
-Every problem with user input (a scenario, a CLI flag, a file) raises
-:class:`ConfigError`; the command-line interface turns it into one line on
-stderr and exit code 2.  A run whose state stops being finite raises
-:class:`NonFiniteStateError` after the data gathered so far has been saved.
+Every problem with user input (a scenario value, a scenario file, a CLI flag,
+an output folder, a failed write) raises :class:`ConfigError`, before any work
+starts wherever it can be known in advance; the command-line interface turns
+it into one line on stderr and exit code 2.  A run whose numbers stop being
+finite is stopped by the watchdog (:mod:`physherd.watchdog`) with the data
+gathered so far saved; the command line then raises
+:class:`NonFiniteStateError` (exit code 1).
 """
 
 from __future__ import annotations
@@ -18,10 +21,27 @@ class PhysherdError(Exception):
 class ConfigError(PhysherdError, ValueError):
     """A parameter, scenario file, path or command-line value is invalid.
 
-    The message is a single line that names the offending parameter and,
-    where it helps, the valid values.
+    Raised by the scenario classes (:class:`~physherd.scenario.Scenario` and
+    its sections, on construction), :func:`~physherd.scenario.load_scenario`,
+    :meth:`Scenario.from_dict <physherd.scenario.Scenario.from_dict>`,
+    :meth:`Scenario.replace <physherd.scenario.Scenario.replace>`,
+    :class:`~physherd.simulation.Simulation` (a non-Scenario argument),
+    :func:`~physherd.runner.run_to_folder` (an output folder that cannot be
+    created or written, a run that would not fit in memory, a result file
+    that cannot be written, e.g. on a full disk) and
+    :func:`controllers.gains.check_gains`.  The message is a single line that
+    names the offending parameter and, where it helps, the valid values or the
+    closest valid key.  ``docs/reliability.md`` lists the messages.
     """
 
 
 class NonFiniteStateError(PhysherdError, FloatingPointError):
-    """The simulated state (positions or velocities) stopped being finite."""
+    """A run's state, velocities or commands stopped being finite.
+
+    ``physherd run`` raises it (exit code 1) after the watchdog stopped a run
+    and its partial results were saved.  In the Python API,
+    :meth:`Simulation.run <physherd.simulation.Simulation.run>` and
+    :func:`~physherd.runner.run_to_folder` do not raise: they return a
+    :class:`~physherd.simulation.RunResult` with ``complete`` False,
+    ``stopped_by == "watchdog"`` and the reason in ``error``.
+    """

@@ -4,6 +4,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import warnings
+
+import numpy as np
+
+from ..errors import ConfigError
 
 __all__ = ["register"]
 
@@ -28,7 +33,13 @@ def cmd_gains(args: argparse.Namespace) -> int:
 
     ControllerSpec(F=args.gain_F, H=args.gain_H)  # validates: positive, finite
     _finite("--dt", args.dt, positive=True)
-    a = analyse_gains(args.gain_F, args.gain_H, args.dt)
+    try:
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            a = analyse_gains(args.gain_F, args.gain_H, args.dt)
+    except (ArithmeticError, IndexError, ValueError, np.linalg.LinAlgError) as exc:
+        raise ConfigError(f"cannot analyse F={args.gain_F:g}, H={args.gain_H:g}: time scales "
+                          f"1/F and 1/H out of python-control's numerical range ({exc})") from None
     if args.json:
         print(json.dumps(a, indent=2))
         return 0 if a["condition"]["stable"] else 1

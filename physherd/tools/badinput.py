@@ -178,6 +178,12 @@ CASES: tuple[BadInput, ...] = (
     _cli("run --evaders 1000000000", "GiB available", volatile=True),
     _cli("run --scenario missing.toml", "scenario file not found"),
     _cli("gains --gain-H -1", "controller.H must be > 0"),
+    _cli("gains --dt 0", "--dt must be > 0"),
+    _cli("gains --gain-F 1e308 --gain-H 1e308", "cannot analyse F=1e+308, H=1e+308"),
+    _cli("run --duration 2 --gain-F 1e308 --gain-H 1e308 --out out",
+         "watchdog stopped the run: non-finite herder command at t = 0.00 s", code=1),
+    _cli("run --duration 2 --set herd.std=1e300 --out out",
+         "watchdog stopped the run: non-finite herder command at t = 0.00 s", code=1),
     _cli("frobnicate", "invalid choice: 'frobnicate'"),
     # -- scenario files
     _toml('[herd]\nmodle = "mix"\n', "did you mean 'herd.model'"),

@@ -75,13 +75,16 @@ Each CLI case runs `physherd <input>` in an empty working folder; scenario-file
 cases write the file shown first (`⏎` is a line break).  Faults marked
 *simulated* make the named system call fail with the errno the kernel gives, as
 a test running as root cannot fill a disk or lose write permission for real.
+Two inputs (absurd gains, an absurd spread of the herd) pass validation but make
+the controller's numbers overflow at the first period: the watchdog stops those
+runs (exit 1) instead of letting a NaN reach the state.
 """
 
 _FOOTER = f"""
 ## How it is tested
 
 * `tests/test_badinput.py` — every case above: exact piece of the message, one
-  line on stderr, exit code 2 (or `ConfigError` from the API), no traceback; that
+  line on stderr, the exit code shown (or `ConfigError` from the API), no traceback; that
   a failed write leaves no partial or temporary file; that this page is current.
 * `tests/test_signals.py` — `python -m physherd run` started as a subprocess,
   SIGINT (and SIGTERM) sent once its progress bar shows the run is under way:
