@@ -15,6 +15,7 @@ from typing import Any, Callable, Iterator
 
 import numpy as np
 
+from .errors import ConfigError
 from .io import ensure_dir, write_json, write_npz
 from .preflight import check_run
 from .observation import Command, Observation
@@ -96,7 +97,9 @@ def run_to_folder(scenario: Scenario, out: str | Path, *, trajectory: bool = Tru
         Before the run: if the folder cannot be created or is not writable,
         ``record_every`` is below 1, or the run would not fit in memory
         (:func:`~physherd.preflight.check_run`).  After it: if a result file
-        cannot be written (e.g. a full disk); no partial file is left.
+        cannot be written (e.g. a full disk); no partial file is left, and a
+        trajectory that fails still lets ``metrics.json`` be written (with
+        ``trajectory_error``) before the error is raised.
     """
     check_run(scenario, trajectory, record_every, float32)
     folder = ensure_dir(out)
@@ -107,14 +110,25 @@ def run_to_folder(scenario: Scenario, out: str | Path, *, trajectory: bool = Tru
                             np.zeros(scenario.herd.count), record_every,
                             np.float32 if float32 else np.float64)
     result = sim.run(recorder=recorder, on_step=on_step, should_stop=should_stop)
+    failed = None  # a trajectory that cannot be written still leaves its metrics
     if recorder is not None:
         recorder.evader_models = sim.herd.model_ids.copy()
-        write_npz(folder / TRAJECTORY_FILE,
-                  recorder.npz_payload(scenario.to_dict(), result.complete))
+        try:
+            write_npz(folder / TRAJECTORY_FILE,
+                      recorder.npz_payload(scenario.to_dict(), result.complete))
+        except ConfigError as exc:
+            failed = str(exc)
     metrics = dict(result.metrics)
     metrics["scenario"] = scenario.to_dict()
     if extra_metrics:
         metrics.update(extra_metrics)
-    write_json(folder / METRICS_FILE, metrics)
+    if failed:
+        metrics["trajectory_error"] = failed
+    try:
+        write_json(folder / METRICS_FILE, metrics)
+    except ConfigError as exc:
+        raise ConfigError(f"{failed}; {exc} too" if failed else str(exc)) from None
     result.metrics = metrics
+    if failed:
+        raise ConfigError(f"{failed}; {METRICS_FILE} was saved without it")
     return result

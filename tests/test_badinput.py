@@ -64,3 +64,15 @@ def test_reliability_doc_is_current():
         if line not in text:
             stale.append(line)
     assert not stale, f"docs/reliability.md is stale; regenerate with `{COMMAND}`:\n" + "\n".join(stale)
+
+
+def test_full_disk_for_the_trajectory_still_saves_the_metrics(tmp_path):
+    import json
+
+    case = next(c for c in CASES if c.fault == "disk full for the trajectory")
+    outcome, message = run_case(case, tmp_path)
+    assert outcome == 2 and "metrics.json was saved without it" in message
+    out = tmp_path / "out"
+    assert sorted(p.name for p in out.iterdir()) == ["metrics.json"]
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["complete"] is True and "No space left on device" in m["trajectory_error"]

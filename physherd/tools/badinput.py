@@ -101,6 +101,9 @@ FAULTS: dict[str, tuple[str, Callable[[], contextlib.AbstractContextManager]]] =
     "disk full at write": (
         "write(2) fails with ENOSPC",
         lambda: _patch("physherd.io.os.fdopen", side_effect=lambda fd, mode: _FullDiskFile(fd))),
+    "disk full for the trajectory": (
+        "writing trajectory.npz fails with ENOSPC, metrics.json fits",
+        lambda: _patch("physherd.io.np.savez", side_effect=_oserror(errno.ENOSPC))),
     "read-only folder": (
         "creating a file fails with EROFS",
         lambda: _patch("physherd.io.tempfile.mkstemp", side_effect=_oserror(errno.EROFS))),
@@ -246,6 +249,8 @@ CASES: tuple[BadInput, ...] = (
         fault="disk full at fsync"),
     _fs(f"{_RUN} --out out", "cannot write out/trajectory.npz: No space left on device",
         fault="disk full at write"),
+    _fs(f"{_RUN} --out out", "No space left on device; metrics.json was saved without it",
+        fault="disk full for the trajectory"),
     _fs(f"{_RUN} --no-trajectory --out out", "cannot write out/metrics.json: Is a directory",
         files=(("out/metrics.json", None),)),
     BadInput("file system", 'run_to_folder(Scenario(duration=0.4), "f")',

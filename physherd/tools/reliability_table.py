@@ -48,7 +48,8 @@ message.
   SIGTERM stops the run at the end of the current control period and saves the
   trajectory so far with `"complete": false` and a `stop_reason`.  A write that
   fails (full disk, read-only folder) is one clear line and leaves no partial or
-  temporary file behind.
+  temporary file behind; when only the (large) trajectory does not fit,
+  `metrics.json` is still written, with the reason in `trajectory_error`.
 * **No NaN or infinity reaches a state.** A watchdog checks the herders'
   commanded velocities before the world applies them and the world's positions
   and velocities after every step.  The first non-finite value stops the run: it
