@@ -17,8 +17,8 @@ import numpy as np
 
 from .errors import ConfigError
 from .io import ensure_dir, write_json, write_npz
-from .preflight import check_run
 from .observation import Command, Observation
+from .preflight import check_run
 from .recorder import Recorder
 from .scenario import Scenario
 from .simulation import RunResult, Simulation
@@ -66,7 +66,7 @@ def received_signal(should_stop: Callable[[], str | bool]) -> int | None:
 def run_to_folder(scenario: Scenario, out: str | Path, *, trajectory: bool = True,
                   record_every: int = 1, float32: bool = False,
                   on_step: Callable[[int, Observation, Command], None] | None = None,
-                  should_stop: Callable[[], bool] | None = None,
+                  should_stop: Callable[[], bool | str] | None = None,
                   extra_metrics: dict[str, Any] | None = None) -> RunResult:
     """Simulate ``scenario`` and write its results into the folder ``out``.
 
