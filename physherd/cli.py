@@ -8,6 +8,7 @@ on stderr and exit code 2, never a traceback.
 from __future__ import annotations
 
 import argparse
+import difflib
 import importlib
 import sys
 from typing import NoReturn, Sequence
@@ -21,10 +22,28 @@ COMMANDS = ("run", "gains")
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse with one-line errors and exit code 2."""
+    """argparse with one-line errors, exit code 2, and the closest flag for a misspelt one."""
 
     def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: error: {message}\n")
+        self.exit(2, f"{self.prog}: error: {message}{self._flag_hint(message)}\n")
+
+    def _flag_hint(self, message: str) -> str:
+        if not message.startswith("unrecognized arguments:"):
+            return ""
+        flags: set[str] = set()
+        for action in self._actions:
+            flags.update(action.option_strings)
+            if isinstance(action, argparse._SubParsersAction):
+                for sub in action.choices.values():
+                    for a in sub._actions:
+                        flags.update(a.option_strings)
+        for arg in message.partition(":")[2].split():
+            name = arg.partition("=")[0]
+            if name.startswith("--"):
+                close = difflib.get_close_matches(name, sorted(flags), n=1)
+                if close:
+                    return f" (did you mean {close[0]}?)"
+        return ""
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -188,6 +188,9 @@ CASES: tuple[BadInput, ...] = (
     _cli("run --duration 2 --set herd.std=1e300 --out out",
          "watchdog stopped the run: non-finite herder command at t = 0.00 s", code=1),
     _cli("frobnicate", "invalid choice: 'frobnicate'"),
+    _cli("run --evaders", "argument --evaders: expected one argument"),
+    _cli("run --modle mix", "unrecognized arguments: --modle mix (did you mean --model?)"),
+    _cli("run --no-trajectroy", "(did you mean --no-trajectory?)"),
     # -- scenario files
     _toml('[herd]\nmodle = "mix"\n', "did you mean 'herd.model'"),
     _toml("sead = 1\n", "did you mean 'seed'"),
