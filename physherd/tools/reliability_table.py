@@ -66,7 +66,7 @@ message.
 | --- | --- |
 | 0 | the run completed; results saved |
 | 1 | the watchdog stopped the run (non-finite value); partial results saved, `"complete": false` |
-| 2 | bad input (flag, scenario file, output folder, full disk); nothing simulated, or nothing saved |
+| 2 | bad input (flag, scenario file, output folder, memory): nothing simulated; or a result file that could not be written (full disk), named in the message |
 | 130 | interrupted by SIGINT (Ctrl-C); partial results saved, `"complete": false` |
 | 143 | stopped by SIGTERM; partial results saved, `"complete": false` |
 
