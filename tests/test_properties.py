@@ -40,8 +40,8 @@ def scenarios(draw):
         v_max=draw(st.sampled_from([0.5, 4.0, 20.0])),
     )
     steps = draw(st.integers(5, 40))
-    return Scenario(seed=draw(st.integers(0, 2**32 - 1)), duration=steps * 0.04, herd=herd,
-                    herders=herders)
+    return Scenario(seed=draw(st.integers(0, 2**32 - 1)), duration=steps * 0.04,
+                    backend="kinematic", herd=herd, herders=herders)
 
 
 #: Coordinates from a coarse grid, so that coincident and collinear points are common.

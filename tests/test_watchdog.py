@@ -22,7 +22,8 @@ from physherd.worlds.kinematic import KinematicWorld
 
 from .placed_world import PlacedWorld
 
-S = Scenario(duration=4.0, herd=HerdSpec(model="mix", count=15), herders=HerderSpec(count=3))
+S = Scenario(duration=4.0, backend="kinematic", herd=HerdSpec(model="mix", count=15),
+             herders=HerderSpec(count=3))
 
 
 def _poison_world_at(monkeypatch, call, value=np.nan, rows=(0,)):
@@ -122,7 +123,8 @@ def test_controller_failure_is_reported_and_saved(monkeypatch, tmp_path):
 def test_cli_reports_the_watchdog_in_one_line_with_exit_1(monkeypatch, tmp_path, capsys):
     _poison_world_at(monkeypatch, 12)
     out = tmp_path / "r"
-    code = main(["run", "--evaders", "10", "--herders", "3", "--duration", "2", "--out", str(out)])
+    code = main(["run", "--backend", "kinematic", "--evaders", "10", "--herders", "3",
+                 "--duration", "2", "--out", str(out)])
     assert code == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1, err
@@ -157,7 +159,7 @@ def _assert_sound(scenario, res, arr, speeds):
 
 
 def _scenario(model, m, n, duration=4.0, **controller):
-    return Scenario(duration=duration, herd=HerdSpec(model=model, count=m),
+    return Scenario(duration=duration, backend="kinematic", herd=HerdSpec(model=model, count=m),
                     herders=HerderSpec(count=n), controller=ControllerSpec(**controller))
 
 
@@ -185,7 +187,7 @@ def test_degenerate_herds_stay_finite(model, name, evaders, herders):
 @pytest.mark.parametrize("F, H", [(0.25, 1.0 + 1e-9), (0.5, 0.5 + 1e-9), (2.0, 0.125 + 1e-9),
                                   (0.25, 1e4), (10.0, 1e3)])
 def test_gains_at_and_beyond_the_limits_stay_finite(F, H):
-    s = Scenario(duration=8.0, herd=HerdSpec(model="mix", count=20), herders=HerderSpec(count=4),
-                 controller=ControllerSpec(F=F, H=H))
+    s = Scenario(duration=8.0, backend="kinematic", herd=HerdSpec(model="mix", count=20),
+                 herders=HerderSpec(count=4), controller=ControllerSpec(F=F, H=H))
     rng = np.random.default_rng(3)
     _assert_sound(s, *_run_placed(s, rng.normal(20, 10, (20, 2)), rng.normal(20, 60, (4, 2))))

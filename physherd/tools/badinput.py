@@ -116,7 +116,7 @@ FAULTS: dict[str, tuple[str, Callable[[], contextlib.AbstractContextManager]]] =
             errno.EACCES, os.strerror(errno.EACCES)))),
 }
 
-_RUN = "run --evaders 5 --duration 0.4 --quiet"
+_RUN = "run --backend kinematic --evaders 5 --duration 0.4 --quiet"
 
 
 def _cli(call: str, expect: str, **kw: Any) -> BadInput:
@@ -183,9 +183,9 @@ CASES: tuple[BadInput, ...] = (
     _cli("gains --gain-H -1", "controller.H must be > 0"),
     _cli("gains --dt 0", "--dt must be > 0"),
     _cli("gains --gain-F 1e308 --gain-H 1e308", "cannot analyse F=1e+308, H=1e+308"),
-    _cli("run --duration 2 --gain-F 1e308 --gain-H 1e308 --out out",
+    _cli("run --backend kinematic --duration 2 --gain-F 1e308 --gain-H 1e308 --out out",
          "watchdog stopped the run: non-finite herder command at t = 0.00 s", code=1),
-    _cli("run --duration 2 --set herd.std=1e300 --out out",
+    _cli("run --backend kinematic --duration 2 --set herd.std=1e300 --out out",
          "watchdog stopped the run: non-finite herder command at t = 0.00 s", code=1),
     _cli("frobnicate", "invalid choice: 'frobnicate'"),
     _cli("run --evaders", "argument --evaders: expected one argument"),
@@ -237,7 +237,8 @@ CASES: tuple[BadInput, ...] = (
     _api('Scenario.from_dict([("seed", 1)])', "expected a table of parameters"),
     _api('load_scenario("missing.toml")', "scenario file not found"),
     _api('Simulation("scenario.toml")', "Simulation needs a Scenario"),
-    _api('run_to_folder(Scenario(duration=0.4), "out", record_every=0)', "must be a whole number >= 1"),
+    _api('run_to_folder(Scenario(duration=0.4, backend="kinematic"), "out", record_every=0)',
+         "must be a whole number >= 1"),
     _api("check_gains(0.25, 1.0)", "stability condition"),
     # -- file-system faults
     _fs(f"{_RUN} --out f", "output path f exists and is not a folder", files=(("f", ""),)),
@@ -256,7 +257,7 @@ CASES: tuple[BadInput, ...] = (
         fault="disk full for the trajectory"),
     _fs(f"{_RUN} --no-trajectory --out out", "cannot write out/metrics.json: Is a directory",
         files=(("out/metrics.json", None),)),
-    BadInput("file system", 'run_to_folder(Scenario(duration=0.4), "f")',
+    BadInput("file system", 'run_to_folder(Scenario(duration=0.4, backend="kinematic"), "f")',
              "output path f exists and is not a folder", files=(("f", ""),), api=True),
 )
 
