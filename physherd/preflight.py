@@ -4,18 +4,25 @@ A scenario that validates can still ask for more than the machine has: a
 trajectory of a billion evaders, or a recording step below one.  These are
 reported as :class:`~physherd.errors.ConfigError` before the first period is
 simulated, instead of as a ``MemoryError`` (or the kernel's out-of-memory
-killer) in the middle of the run.
+killer) in the middle of the run, or a full disk at its end.
 """
 
 from __future__ import annotations
 
+import shutil
+from pathlib import Path
+
 from .errors import ConfigError
 from .scenario import Scenario
 
-__all__ = ["available_memory", "run_memory", "check_run"]
+__all__ = ["available_memory", "run_memory", "check_run", "check_disk"]
 
 #: Bytes of working memory per evader (positions, velocities, pair blocks).
 _STATE_BYTES_PER_EVADER = 40 * 8
+#: Bytes of an ``.npz`` beyond its arrays' data (zip headers, the scenario's JSON).
+_NPZ_OVERHEAD = 8 * 2**10
+#: Hull vertices per recorded instant assumed by the trajectory estimate.
+_HULL_VERTICES = 24
 #: Fixed working memory of a run (pair blocks of the interaction, KMeans, ...).
 _STATE_BYTES_FIXED = 64 * 2**20
 
@@ -51,7 +58,8 @@ def run_memory(scenario: Scenario, trajectory: bool = True, record_every: int = 
     -------
     state, trajectory : int
         Bytes; the trajectory estimate counts positions, herder velocities,
-        the assignment and a hull of at most every evader per instant.
+        the reference, the assignment and up to 24 convex-hull vertices per
+        instant (a Gaussian herd of a thousand evaders has about 20).
     """
     m, n, steps = scenario.herd.count, scenario.herders.count, scenario.steps
     state = _STATE_BYTES_FIXED + _STATE_BYTES_PER_EVADER * m
@@ -59,8 +67,10 @@ def run_memory(scenario: Scenario, trajectory: bool = True, record_every: int = 
         return state, 0
     samples = steps // record_every + 2
     item = 4 if float32 else 8
-    per_sample = item * (2 * m + 4 * n) + 8 * (4 + 3 * n)
-    return state, samples * per_sample
+    positions = item * (2 * m + 4 * n)  # evaders, herders, herder velocities
+    fixed = 8 * 6 + 20 * n  # t, x*, xdot*, hull offset; controlled (int32), centres
+    hull = 8 * min(m, _HULL_VERTICES)  # vertex index + label (int32 each)
+    return state, _NPZ_OVERHEAD + samples * (positions + fixed + hull)
 
 
 def check_run(scenario: Scenario, trajectory: bool = True, record_every: int = 1,
@@ -87,3 +97,32 @@ def check_run(scenario: Scenario, trajectory: bool = True, record_every: int = 1
             + (f" and {traj / gib:.3g} GiB for the trajectory" if traj else ""))
     hint = "; record fewer instants (--record-every K), use --float32 or --no-trajectory" if traj else ""
     raise ConfigError(f"{what}, more than the {free / gib:.3g} GiB available{hint}")
+
+
+def check_disk(folder: str | Path, scenario: Scenario, trajectory: bool = True,
+               record_every: int = 1, float32: bool = False) -> None:
+    """Raise :class:`ConfigError` if ``trajectory.npz`` will not fit on ``folder``'s disk.
+
+    The size is the trajectory estimate of :func:`run_memory` (an
+    uncompressed ``.npz`` is that size plus small headers); the temporary file
+    and the file it replaces need room at the same time only for that one
+    file.  A run without a trajectory is not checked (``metrics.json`` is a
+    few kilobytes).
+
+    Raises
+    ------
+    ConfigError
+        If the disk's free space is below the estimate.
+    """
+    if not trajectory:
+        return
+    _, need = run_memory(scenario, trajectory, record_every, float32)
+    try:
+        free = shutil.disk_usage(folder).free
+    except OSError:
+        return
+    if need > free:
+        mib = 2.0**20
+        raise ConfigError(f"{Path(folder) / 'trajectory.npz'} needs about {need / mib:.3g} MiB, only "
+                          f"{free / mib:.3g} MiB free on its disk; record fewer instants "
+                          f"(--record-every K), use --float32 or --no-trajectory")

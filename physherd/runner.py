@@ -18,7 +18,7 @@ import numpy as np
 from .errors import ConfigError
 from .io import ensure_dir, write_json, write_npz
 from .observation import Command, Observation
-from .preflight import check_run
+from .preflight import check_disk, check_run
 from .recorder import Recorder
 from .scenario import Scenario
 from .simulation import RunResult, Simulation
@@ -95,14 +95,15 @@ def run_to_folder(scenario: Scenario, out: str | Path, *, trajectory: bool = Tru
     ------
     ConfigError
         Before the run: if the folder cannot be created or is not writable,
-        ``record_every`` is below 1, or the run would not fit in memory
-        (:func:`~physherd.preflight.check_run`).  After it: if a result file
+        ``record_every`` is below 1, the run would not fit in memory or its
+        trajectory on the disk (:mod:`physherd.preflight`).  After it: if a result file
         cannot be written (e.g. a full disk); no partial file is left, and a
         trajectory that fails still lets ``metrics.json`` be written (with
         ``trajectory_error``) before the error is raised.
     """
     check_run(scenario, trajectory, record_every, float32)
     folder = ensure_dir(out)
+    check_disk(folder, scenario, trajectory, record_every, float32)
     sim = Simulation(scenario)
     recorder = None
     if trajectory:

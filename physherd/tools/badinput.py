@@ -22,6 +22,7 @@ import os
 import shlex
 from dataclasses import dataclass
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any, Callable, Iterator
 from unittest import mock
 
@@ -104,6 +105,10 @@ FAULTS: dict[str, tuple[str, Callable[[], contextlib.AbstractContextManager]]] =
     "disk full for the trajectory": (
         "writing trajectory.npz fails with ENOSPC, metrics.json fits",
         lambda: _patch("physherd.io.np.savez", side_effect=_oserror(errno.ENOSPC))),
+    "disk nearly full": (
+        "the disk has 1 MiB free",
+        lambda: _patch("physherd.preflight.shutil.disk_usage",
+                       return_value=SimpleNamespace(total=2**40, used=2**40 - 2**20, free=2**20))),
     "read-only folder": (
         "creating a file fails with EROFS",
         lambda: _patch("physherd.io.tempfile.mkstemp", side_effect=_oserror(errno.EROFS))),
@@ -253,6 +258,8 @@ CASES: tuple[BadInput, ...] = (
         fault="disk full at fsync"),
     _fs(f"{_RUN} --out out", "cannot write out/trajectory.npz: No space left on device",
         fault="disk full at write"),
+    _fs("run --backend kinematic --evaders 300 --out out",
+        "out/trajectory.npz needs about 50.1 MiB, only 1 MiB free on its disk", fault="disk nearly full"),
     _fs(f"{_RUN} --out out", "No space left on device; metrics.json was saved without it",
         fault="disk full for the trajectory"),
     _fs(f"{_RUN} --no-trajectory --out out", "cannot write out/metrics.json: Is a directory",
