@@ -73,7 +73,7 @@ def test_signal_half_way_saves_incomplete_trajectory(tmp_path, sig, code):
     with np.load(out / "trajectory.npz") as z:
         assert not bool(z["complete"])
         t = z["t"]
-        assert shown * DURATION - DT <= t[-1] < DURATION
+        assert (shown - 0.005) * DURATION - DT <= t[-1] < DURATION  # the bar rounds to 1%
         np.testing.assert_allclose(t, np.arange(len(t)) * DT, atol=1e-9)
         assert z["evaders"].shape == (len(t), 12, 2) and np.isfinite(z["evaders"]).all()
         assert z["herders"].shape == (len(t), 3, 2) and np.isfinite(z["herders"]).all()

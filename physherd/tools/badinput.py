@@ -124,6 +124,15 @@ FAULTS: dict[str, tuple[str, Callable[[], contextlib.AbstractContextManager]]] =
 _RUN = "run --backend kinematic --evaders 5 --duration 0.4 --quiet"
 
 
+def _npz(**arrays: Any) -> bytes:
+    """The bytes of an ``.npz`` archive holding ``arrays``."""
+    import numpy as np
+
+    buf = io.BytesIO()
+    np.savez(buf, **{k: np.asarray(v) for k, v in arrays.items()})
+    return buf.getvalue()
+
+
 def _cli(call: str, expect: str, **kw: Any) -> BadInput:
     return BadInput("CLI flag", call, expect, **kw)
 
@@ -194,6 +203,22 @@ CASES: tuple[BadInput, ...] = (
          "watchdog stopped the run: non-finite herder command at t = 0.00 s", code=1),
     _cli("frobnicate", "invalid choice: 'frobnicate'"),
     _cli("run --evaders", "argument --evaders: expected one argument"),
+    _cli("run --video v.avi", "video path v.avi must end in .mp4"),
+    _cli("run --video v.mp4 --fps 0", "--fps must be a number > 0"),
+    _cli("run --video v.mp4 --size 10x", "--size must be WIDTHxHEIGHT"),
+    _cli("run --video v.mp4 --speed -1", "--speed must be a number > 0"),
+    _cli("run --video v.mp4 --trail nan", "--trail must be a number >= 0"),
+    _cli("run --fps 30 --camera fit", "--fps, --camera are video flags: add --video PATH.mp4"),
+    _cli("run --video v.mp4 --camera orbit", "invalid choice: 'orbit'"),
+    _cli("render missing --video v.mp4", "missing/trajectory.npz not found"),
+    _cli("render . --figure f.txt", "--figure path f.txt must end in .png"),
+    _cli("render . --figure f.png --trail 3", "--trail is a video flag: add --video PATH.mp4"),
+    BadInput("file system", "render . --video v.mp4", "cannot read trajectory.npz: not an .npz archive",
+             files=(("trajectory.npz", "not an archive\n"),)),
+    BadInput("file system", "render . --video v.mp4", "trajectory.npz not found",
+             files=(("trajectory.npz", None),)),
+    BadInput("file system", "render . --video v.mp4", "trajectory.npz lacks centres, controlled",
+             files=(("trajectory.npz", _npz(t=[0.0], evaders=[[[0.0, 0.0]]])),)),
     _cli("run --modle mix", "unrecognized arguments: --modle mix (did you mean --model?)"),
     _cli("run --no-trajectroy", "(did you mean --no-trajectory?)"),
     # -- scenario files

@@ -112,7 +112,17 @@ Regenerate this page: `{COMMAND}`.
 
 
 def _code(text: str) -> str:
-    return "`" + text.replace("|", "\\|") + "`"
+    fence = "``" if "`" in text else "`"
+    pad = " " if fence == "``" else ""
+    return fence + pad + text.replace("|", "\\|") + pad + fence
+
+
+def _npz_keys(content: bytes) -> str:
+    import io
+    import zipfile
+
+    with zipfile.ZipFile(io.BytesIO(content)) as z:
+        return ", ".join(n.removesuffix(".npy") for n in z.namelist())
 
 
 def _input(case: BadInput) -> str:
@@ -120,6 +130,8 @@ def _input(case: BadInput) -> str:
     for name, content in case.files:
         if content is None:
             shown += f" with folder `{name}`"
+        elif isinstance(content, bytes) and not name.endswith(".toml"):
+            shown += f" with `{name}` an .npz of {_npz_keys(content)} only"
         elif name.endswith(".toml"):
             text = content.decode("latin-1") if isinstance(content, bytes) else content
             shown += f", {name}: " + _code(" ⏎ ".join(text.rstrip("\n").split("\n")))
