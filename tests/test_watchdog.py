@@ -191,3 +191,15 @@ def test_gains_at_and_beyond_the_limits_stay_finite(F, H):
                  herders=HerderSpec(count=4), controller=ControllerSpec(F=F, H=H))
     rng = np.random.default_rng(3)
     _assert_sound(s, *_run_placed(s, rng.normal(20, 10, (20, 2)), rng.normal(20, 60, (4, 2))))
+
+
+def test_a_stopped_run_still_renders(monkeypatch, tmp_path, capsys):
+    """Partial results are usable: `physherd render` draws a run the watchdog stopped early."""
+    _poison_world_at(monkeypatch, 12)
+    out = tmp_path / "r"
+    run_to_folder(S, out)
+    assert json.loads((out / "metrics.json").read_text())["L_mu"] is None
+    fig = tmp_path / "f.png"
+    assert main(["render", str(out), "--figure", str(fig)]) == 0
+    assert fig.stat().st_size > 0
+    assert "incomplete" in capsys.readouterr().err

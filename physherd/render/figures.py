@@ -49,10 +49,13 @@ def _title(run: SavedRun) -> str:
     text = (f"{s.herd.count} {s.herd.model} evaders, {s.herders.count} herders, "
             f"seed {s.seed}, {s.backend} world")
     m = run.metrics
-    if m:
+    # metrics.json writes an undefined metric (a run stopped before its window) as null
+    if m and all(m.get(k) is not None for k in ("L_mu", "L_sigma", "L_mu_paper", "L_sigma_paper")):
         text += (f"  -  L_mu = {m['L_mu']:.3g} m, L_sigma = {m['L_sigma']:.3g} m$^2$ "
                  f"({m['L_mu_paper']:.3g}, {m['L_sigma_paper']:.3g} in the paper's units), "
                  f"{m['success']}")
+    if m and m.get("complete") is False:
+        text += "  -  incomplete run"
     return text
 
 
