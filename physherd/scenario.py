@@ -455,6 +455,27 @@ class Scenario:
         return Scenario.from_dict(data, source="override")
 
 
+def _reject_unknown_keywords(cls: type) -> None:
+    """Make ``cls(bogus=1)`` raise ConfigError naming the closest field, not TypeError."""
+    init = cls.__init__
+    names = [f.name for f in fields(cls)]
+
+    def __init__(self: Any, *args: Any, **kwargs: Any) -> None:
+        for key in kwargs:
+            if key not in names:
+                hint = difflib.get_close_matches(key, names, n=1, cutoff=0.6)
+                extra = f" (did you mean {hint[0]!r}?)" if hint else ""
+                raise ConfigError(f"{cls.__name__}: unknown parameter {key!r}{extra}")
+        init(self, *args, **kwargs)
+
+    __init__.__doc__ = init.__doc__
+    cls.__init__ = __init__  # type: ignore[method-assign]
+
+
+for _cls in (Scenario, *_SECTIONS.values()):
+    _reject_unknown_keywords(_cls)
+
+
 def _tuple(v: Any) -> Any:
     return tuple(v) if isinstance(v, list) else v
 

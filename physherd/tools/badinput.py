@@ -251,6 +251,8 @@ CASES: tuple[BadInput, ...] = (
     # -- Python API
     _api("Scenario(seed=-1)", "seed must be >= 0"),
     _api("HerdSpec(count=0)", "herd.count must be >= 1"),
+    _api("HerdSpec(cuont=300)", "HerdSpec: unknown parameter 'cuont' (did you mean 'count'?)"),
+    _api("Scenario(sed=1)", "Scenario: unknown parameter 'sed' (did you mean 'seed'?)"),
     _api('HerdSpec(count="5")', "herd.count must be a whole number, got '5'"),
     _api("HerdSpec(v_max=nan)", "herd.v_max must be finite"),
     _api("HerderSpec(radius=-1.0)", "herders.radius must be >= 0"),
