@@ -23,6 +23,9 @@ from .badinput import CASES, FAULTS, BadInput, run_case
 
 __all__ = ["collect", "row", "render", "main"]
 
+#: Kinds of bad input, in the order the summary counts them.
+KINDS = ("CLI flag", "scenario file", "Python API", "file system")
+
 COMMAND = "python -m physherd.tools.reliability_table"
 
 _HEADER = f"""# Reliability: bad input, interrupted runs, non-finite numbers
@@ -88,13 +91,15 @@ _FOOTER = f"""
   line on stderr, the exit code shown (or `ConfigError` from the API), no traceback; that
   a failed write leaves no partial or temporary file; that this page is current.
 * `tests/test_signals.py` — `python -m physherd run` started as a subprocess,
-  SIGINT (and SIGTERM) sent once its progress bar shows the run is under way:
+  SIGINT (and SIGTERM) sent half-way, once its progress bar shows 50%:
   exit code 130 (143), `trajectory.npz` loads with `complete` false and fewer
   instants than the full run, `metrics.json` has `"complete": false` and a
   `stop_reason` naming the signal.
-* `tests/test_watchdog.py` — a herd model or controller patched to return NaN
-  (or inf) part-way: the run stops at that instant, everything saved is finite,
-  the message names the quantity; degenerate herds (evaders on the herders,
+* `tests/test_watchdog.py` — the world patched to produce NaN (or inf)
+  positions part-way, the controller patched to command a NaN velocity or to
+  raise: the run stops at that instant, nothing non-finite is applied or saved,
+  the message names the quantity and the time, the partial run still renders;
+  degenerate herds (evaders on the herders,
   evaders on each other, one to three evaders, collinear herds, herders far
   outside the Exponential model's range, gains just above F H = 1/4) run to the
   end with finite states.
@@ -102,6 +107,8 @@ _FOOTER = f"""
   counts, seeds, spreads, degenerate positions, short durations): states and
   metrics finite, speeds at or under v_max (1e-12 relative), runs bit-for-bit
   deterministic by seed.
+* `tests/test_preflight.py` — the trajectory size estimate behind the memory
+  and disk checks bounds the real file (within 1.5x).
 * `tests/test_soak.py` (marked `slow`: `python -m pytest -m slow tests/test_soak.py`)
   — three 400 s physics-world runs of 300 evaders: no NaN, no evader overlap
   beyond the physics world's collision slop.  Skipped while the `physics` backend
@@ -163,10 +170,8 @@ def render(results: Sequence[tuple[BadInput, int | str, str]]) -> str:
     """The whole ``docs/reliability.md`` text."""
     lines = [_HEADER, "| # | kind | input | message | result |", "| --- | --- | --- | --- | --- |"]
     lines += [row(i, c, o, m) for i, (c, o, m) in enumerate(results, 1)]
-    kinds = {}
-    for c, _, _ in results:
-        kinds[c.kind] = kinds.get(c.kind, 0) + 1
-    counts = ", ".join(f"{n} {k}" for k, n in kinds.items())
+    kinds = [c.kind for c, _, _ in results]
+    counts = ", ".join(f"{kinds.count(k)} {k}" for k in KINDS if k in kinds)
     lines.append(f"\n{len(results)} cases: {counts}.")
     return "\n".join(lines) + "\n" + _FOOTER
 
