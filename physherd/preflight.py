@@ -20,7 +20,7 @@ __all__ = ["available_memory", "run_memory", "check_run", "check_disk"]
 #: Bytes of working memory per evader (positions, velocities, pair blocks).
 _STATE_BYTES_PER_EVADER = 40 * 8
 #: Bytes of an ``.npz`` beyond its arrays' data (zip headers, the scenario's JSON).
-_NPZ_OVERHEAD = 8 * 2**10
+_NPZ_OVERHEAD = 16 * 2**10
 #: Hull vertices per recorded instant assumed by the trajectory estimate.
 _HULL_VERTICES = 24
 #: Fixed working memory of a run (pair blocks of the interaction, KMeans, ...).
@@ -67,7 +67,7 @@ def run_memory(scenario: Scenario, trajectory: bool = True, record_every: int = 
         return state, 0
     samples = steps // record_every + 2
     item = 4 if float32 else 8
-    positions = item * (2 * m + 4 * n)  # evaders, herders, herder velocities
+    positions = item * (2 * m + 5 * n)  # evaders, herders, herder velocities and headings
     fixed = 8 * 6 + 20 * n  # t, x*, xdot*, hull offset; controlled (int32), centres
     hull = 8 * min(m, _HULL_VERTICES)  # vertex index + label (int32 each)
     return state, _NPZ_OVERHEAD + samples * (positions + fixed + hull)

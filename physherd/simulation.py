@@ -207,6 +207,7 @@ class Simulation:
         steps = s.steps
         vx = np.zeros_like(obs.evaders)
         vu = np.zeros_like(obs.herders)
+        heading = self.world.herder_heading
         k = 0
         kept: float | None = None  # time of the last instant recorded and scored
         if not dog.check(obs.t, evader_positions=obs.evaders, herder_positions=obs.herders):
@@ -227,17 +228,18 @@ class Simulation:
                     dog.reason = f"world step failed at t = {obs.t:.2f} s: {exc!r}"
                 else:
                     nvu, nvx = self.world.herder_velocity, self.world.evader_velocity
+                    nheading = self.world.herder_heading
                     if dog.check((k + 1) * s.dt, evader_velocity=nvx, herder_velocity=nvu,
-                                 evader_positions=self.world.evaders,
+                                 herder_heading=nheading, evader_positions=self.world.evaders,
                                  herder_positions=self.world.herders):
-                        vu, vx = nvu, nvx
+                        vu, vx, heading = nvu, nvx, nheading
             if dog.reason is not None:
                 stopped_by, error = "watchdog", dog.reason
             # instant k is finite: recorded even when the run stops at it
             acc.update(obs.t, obs.evaders, obs.reference, vx, vu)
             kept = obs.t
             if recorder is not None and (recorder.wants(k) or stopped_by):
-                recorder.record(obs, cmd, vu)
+                recorder.record(obs, cmd, vu, heading)
             if on_step is not None:
                 on_step(k, obs, cmd)
             if last or stopped_by:

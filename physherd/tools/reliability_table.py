@@ -97,7 +97,8 @@ _FOOTER = f"""
   `stop_reason` naming the signal.
 * `tests/test_watchdog.py` — the world patched to produce NaN (or inf)
   positions part-way, the controller patched to command a NaN velocity or to
-  raise: the run stops at that instant, nothing non-finite is applied or saved,
+  raise: the run stops at that instant, no non-finite command is applied and no
+  non-finite position or velocity is saved,
   the message names the quantity and the time, the partial run still renders;
   degenerate herds (evaders on the herders,
   evaders on each other, one to three evaders, collinear herds, herders far
