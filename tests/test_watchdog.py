@@ -203,3 +203,29 @@ def test_a_stopped_run_still_renders(monkeypatch, tmp_path, capsys):
     assert main(["render", str(out), "--figure", str(fig)]) == 0
     assert fig.stat().st_size > 0
     assert "incomplete" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("backend", ["kinematic", "physics"])
+def test_nan_from_the_herd_model_stops_either_world(monkeypatch, tmp_path, backend):
+    """A herd model that returns NaN for one evader on its 20th call, in either world."""
+    from physherd.evaders.herd import Herd
+
+    velocity = Herd.velocity
+    count = {"n": 0}
+
+    def bad_velocity(self, x, u):
+        v = velocity(self, x, u)
+        count["n"] += 1
+        if count["n"] >= 20:
+            v[2] = np.nan
+        return v
+
+    monkeypatch.setattr(Herd, "velocity", bad_velocity)
+    s = S.replace({"backend": backend})
+    res = run_to_folder(s, tmp_path)
+    assert res.stopped_by == "watchdog" and "non-finite evader" in res.error, res.error
+    with np.load(tmp_path / "trajectory.npz") as z:
+        assert not bool(z["complete"]) and 1 < len(z["t"]) < s.steps + 1
+        assert np.isfinite(z["evaders"]).all() and np.isfinite(z["herders"]).all()
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    assert m["complete"] is False and m["stop_reason"] == res.error

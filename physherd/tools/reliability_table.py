@@ -96,7 +96,8 @@ _FOOTER = f"""
   instants than the full run, `metrics.json` has `"complete": false` and a
   `stop_reason` naming the signal.
 * `tests/test_watchdog.py` — the world patched to produce NaN (or inf)
-  positions part-way, the controller patched to command a NaN velocity or to
+  positions part-way, the herd model patched to return NaN (kinematic and
+  physics worlds), the controller patched to command a NaN velocity or to
   raise: the run stops at that instant, no non-finite command is applied and no
   non-finite position or velocity is saved,
   the message names the quantity and the time, the partial run still renders;
