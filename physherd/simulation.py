@@ -150,6 +150,7 @@ class Simulation:
             reference=self.reference.position(t),
             reference_velocity=self.reference.velocity(t),
             reference_acceleration=self.reference.acceleration(t),
+            herder_heading=self.world.herder_heading,
         )
 
     def act(self) -> Command:
@@ -207,7 +208,6 @@ class Simulation:
         steps = s.steps
         vx = np.zeros_like(obs.evaders)
         vu = np.zeros_like(obs.herders)
-        heading = self.world.herder_heading
         k = 0
         kept: float | None = None  # time of the last instant recorded and scored
         if not dog.check(obs.t, evader_positions=obs.evaders, herder_positions=obs.herders):
@@ -228,18 +228,18 @@ class Simulation:
                     dog.reason = f"world step failed at t = {obs.t:.2f} s: {exc!r}"
                 else:
                     nvu, nvx = self.world.herder_velocity, self.world.evader_velocity
-                    nheading = self.world.herder_heading
                     if dog.check((k + 1) * s.dt, evader_velocity=nvx, herder_velocity=nvu,
-                                 herder_heading=nheading, evader_positions=self.world.evaders,
+                                 herder_heading=self.world.herder_heading,
+                                 evader_positions=self.world.evaders,
                                  herder_positions=self.world.herders):
-                        vu, vx, heading = nvu, nvx, nheading
+                        vu, vx = nvu, nvx
             if dog.reason is not None:
                 stopped_by, error = "watchdog", dog.reason
             # instant k is finite: recorded even when the run stops at it
             acc.update(obs.t, obs.evaders, obs.reference, vx, vu)
             kept = obs.t
             if recorder is not None and (recorder.wants(k) or stopped_by):
-                recorder.record(obs, cmd, vu, heading)
+                recorder.record(obs, cmd, vu)
             if on_step is not None:
                 on_step(k, obs, cmd)
             if last or stopped_by:
