@@ -18,6 +18,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
+import numbers
 import tomllib
 from dataclasses import dataclass, field, fields
 from pathlib import Path
@@ -45,11 +46,22 @@ CONTROLLER_MODELS = ("reduced", "full")
 ROBOT_MODELS = ("holonomic", "unicycle")
 HERDER_MODES = ("dynamic", "kinematic")
 MODEL_RATES = ("period", "substep")
+#: Upper bound on the number of control periods of a run (duration / dt).
+MAX_STEPS = 10**9
+
+
+def _kind(value: Any) -> str:
+    """How a wrong value is named in a message: tables and lists by kind, else repr."""
+    if isinstance(value, Mapping):
+        return "a table"
+    if isinstance(value, (list, tuple)):
+        return f"a list {list(value)!r}"
+    return repr(value)
 
 
 def _finite(name: str, value: Any, *, positive: bool = False, nonneg: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ConfigError(f"{name} must be a number, got {value!r}")
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ConfigError(f"{name} must be a number, got {_kind(value)}")
     v = float(value)
     if not math.isfinite(v):
         raise ConfigError(f"{name} must be finite, got {value!r}")
@@ -61,19 +73,20 @@ def _finite(name: str, value: Any, *, positive: bool = False, nonneg: bool = Fal
 
 
 def _integer(name: str, value: Any, *, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int):
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         if isinstance(value, float) and value.is_integer():
             value = int(value)
         else:
-            raise ConfigError(f"{name} must be a whole number, got {value!r}")
+            raise ConfigError(f"{name} must be a whole number, got {_kind(value)}")
     if value < minimum:
         raise ConfigError(f"{name} must be >= {minimum}, got {value!r}")
     return int(value)
 
 
 def _point(name: str, value: Any) -> tuple[float, float]:
-    if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or len(value) != 2:
-        raise ConfigError(f"{name} must be a pair [x, y] of numbers, got {value!r}")
+    if isinstance(value, (str, bytes, Mapping)) or not hasattr(value, "__len__") or len(value) != 2:
+        raise ConfigError(f"{name} must be a pair [x, y] of numbers, got {_kind(value)}")
+    value = tuple(value)
     return (_finite(f"{name}[0]", value[0]), _finite(f"{name}[1]", value[1]))
 
 
@@ -81,7 +94,7 @@ def _choice(name: str, value: Any, choices: tuple[str, ...]) -> str:
     if not isinstance(value, str) or value not in choices:
         hint = difflib.get_close_matches(str(value), choices, n=1)
         extra = f" (did you mean {hint[0]!r}?)" if hint else ""
-        raise ConfigError(f"{name} must be one of {', '.join(choices)}; got {value!r}{extra}")
+        raise ConfigError(f"{name} must be one of {', '.join(choices)}; got {_kind(value)}{extra}")
     return value
 
 
@@ -160,6 +173,9 @@ class HerdSpec:
         if p > 1.0:
             raise ConfigError(f"herd.mix_probability must be in [0, 1], got {p!r}")
         _set(self, "mix_probability", p)
+        if self.exponential_sigma < self.min_distance:
+            raise ConfigError(f"herd.exponential_sigma ({self.exponential_sigma!r} m) must be >= "
+                              f"herd.min_distance ({self.min_distance!r} m)")
 
 
 @dataclass(frozen=True)
@@ -340,8 +356,8 @@ class RobotSpec:
 
 
 def _polyline(name: str, value: Any, *, minimum: int) -> tuple[tuple[float, float], ...]:
-    if isinstance(value, (str, bytes)) or not hasattr(value, "__len__"):
-        raise ConfigError(f"{name} must be a list of [x, y] points, got {value!r}")
+    if isinstance(value, (str, bytes, Mapping)) or not hasattr(value, "__len__"):
+        raise ConfigError(f"{name} must be a list of [x, y] points, got {_kind(value)}")
     pts = tuple(_point(f"{name}[{i}]", v) for i, v in enumerate(value))
     if pts and len(pts) < minimum:
         raise ConfigError(f"{name} needs at least {minimum} points, got {len(pts)}")
@@ -477,6 +493,13 @@ class Scenario:
         :class:`PhysicsSpec`) or ``"kinematic"`` (the paper's exact system).
     herd, herders, reference, controller, metrics, physics, robot
         The sections, see their classes.
+
+    Raises
+    ------
+    ConfigError
+        If any value is invalid (wrong type, not finite, out of range, a
+        duration that is not a whole number of periods dt); every section
+        class validates its own fields the same way when it is built.
     """
 
     seed: int = 0
@@ -497,10 +520,17 @@ class Scenario:
         _set(self, "dt", _finite("dt", self.dt, positive=True))
         if self.dt > self.duration:
             raise ConfigError(f"dt ({self.dt} s) must not exceed duration ({self.duration} s)")
+        periods = self.duration / self.dt
+        if not math.isfinite(periods) or periods > MAX_STEPS:
+            raise ConfigError(f"duration / dt = {periods:.3g} control periods; at most {MAX_STEPS:.0e}")
+        if abs(periods - round(periods)) > 1e-6 * periods:
+            raise ConfigError(f"duration ({self.duration} s) must be a whole number of control "
+                              f"periods dt ({self.dt} s); got {periods:.6g}")
         _set(self, "backend", _choice("backend", self.backend, BACKENDS))
         for name, cls in _SECTIONS.items():
             if not isinstance(getattr(self, name), cls):
-                raise ConfigError(f"{name} must be a {cls.__name__}")
+                raise ConfigError(f"{name} must be a {cls.__name__}, got {type(getattr(self, name)).__name__}"
+                                  f" (Scenario.from_dict builds one from nested tables)")
 
     @property
     def steps(self) -> int:
@@ -553,10 +583,25 @@ class Scenario:
         return cls(**kwargs)
 
     def replace(self, overrides: Mapping[str, Any]) -> "Scenario":
-        """A copy with dotted-key overrides, e.g. ``{"herd.count": 300, "seed": 2}``."""
+        """A copy with dotted-key overrides, e.g. ``{"herd.count": 300, "seed": 2}``.
+
+        Raises
+        ------
+        ConfigError
+            If ``overrides`` is not a mapping of dotted keys, names an unknown
+            key (naming the closest valid one) or gives an invalid value.
+        """
+        if not isinstance(overrides, Mapping):
+            raise ConfigError(f"overrides must be a mapping of dotted keys to values, "
+                              f"got {_kind(overrides)}")
         data = self.to_dict()
         for key, value in overrides.items():
+            if not isinstance(key, str):
+                raise ConfigError(f"override: keys must be strings like 'herd.count', got {key!r}")
             section, _, sub = key.partition(".")
+            if not sub and key in _SECTIONS:
+                raise ConfigError(f"override: {key!r} is a section; set one of its keys, "
+                                  f"e.g. '{key}.{fields(_SECTIONS[key])[0].name}'")
             if sub:
                 if section not in _SECTIONS or not isinstance(data.get(section), dict):
                     _unknown("override", key, _all_keys())
@@ -568,6 +613,27 @@ class Scenario:
                     _unknown("override", key, _all_keys())
                 data[key] = value
         return Scenario.from_dict(data, source="override")
+
+
+def _reject_unknown_keywords(cls: type) -> None:
+    """Make ``cls(bogus=1)`` raise ConfigError naming the closest field, not TypeError."""
+    init = cls.__init__
+    names = [f.name for f in fields(cls)]
+
+    def __init__(self: Any, *args: Any, **kwargs: Any) -> None:
+        for key in kwargs:
+            if key not in names:
+                hint = difflib.get_close_matches(key, names, n=1, cutoff=0.6)
+                extra = f" (did you mean {hint[0]!r}?)" if hint else ""
+                raise ConfigError(f"{cls.__name__}: unknown parameter {key!r}{extra}")
+        init(self, *args, **kwargs)
+
+    __init__.__doc__ = init.__doc__
+    cls.__init__ = __init__  # type: ignore[method-assign]
+
+
+for _cls in (Scenario, *_SECTIONS.values()):
+    _reject_unknown_keywords(_cls)
 
 
 def _tuple(v: Any) -> Any:
@@ -583,6 +649,10 @@ def _all_keys() -> list[str]:
 
 def _unknown(source: str, key: str, valid: list[str]) -> None:
     last = key.rpartition(".")[2]
+    if "." not in key:  # a misspelt section name is closest to the section
+        section = difflib.get_close_matches(key, list(_SECTIONS), n=1, cutoff=0.6)
+        if section:
+            raise ConfigError(f"{source}: unknown key {key!r} (did you mean [{section[0]}]?)")
     hint = difflib.get_close_matches(key, valid, n=1, cutoff=0.6)
     if not hint:
         by_leaf = {k.rpartition(".")[2]: k for k in valid}
@@ -617,4 +687,8 @@ def load_scenario(path: str | Path) -> Scenario:
         data = tomllib.loads(text.decode("utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise ConfigError(f"{p}: not valid TOML: {exc}") from None
-    return Scenario.from_dict(data, source=str(p))
+    try:
+        return Scenario.from_dict(data, source=str(p))
+    except ConfigError as exc:  # name the file in every message, once
+        msg = str(exc)
+        raise ConfigError(msg if msg.startswith(f"{p}:") else f"{p}: {msg}") from None
