@@ -15,29 +15,34 @@ from typing import Any, Callable, Iterator
 
 import numpy as np
 
+from .errors import ConfigError
 from .io import ensure_dir, write_json, write_npz
 from .observation import Command, Observation
+from .preflight import check_disk, check_run
 from .recorder import Recorder
 from .scenario import Scenario
 from .simulation import RunResult, Simulation
 
-__all__ = ["run_to_folder", "stop_on_signals", "METRICS_FILE", "TRAJECTORY_FILE"]
+__all__ = ["run_to_folder", "stop_on_signals", "received_signal", "METRICS_FILE", "TRAJECTORY_FILE"]
 
 METRICS_FILE = "metrics.json"
 TRAJECTORY_FILE = "trajectory.npz"
 
 
 @contextmanager
-def stop_on_signals() -> Iterator[Callable[[], bool]]:
+def stop_on_signals() -> Iterator[Callable[[], str | bool]]:
     """Turn SIGINT and SIGTERM into a polled stop flag for the duration.
 
-    Yields a ``should_stop()`` callable for :meth:`Simulation.run`.  Outside
-    the main thread (where handlers cannot be installed) the flag never rises.
+    Yields a ``should_stop()`` callable for :meth:`Simulation.run`: False
+    until a signal arrives, then the signal's name (``"SIGINT"`` or
+    ``"SIGTERM"``); :func:`received_signal` gives its number.  Outside the
+    main thread (where handlers cannot be installed) the flag never rises.
     """
-    flag = {"stop": False}
+    flag: dict[str, Any] = {"stop": False}
 
     def handler(signum: int, frame: Any) -> None:
-        flag["stop"] = True
+        if not flag["stop"]:
+            flag["stop"] = signal.Signals(signum).name
 
     previous = {}
     try:
@@ -52,10 +57,16 @@ def stop_on_signals() -> Iterator[Callable[[], bool]]:
             signal.signal(sig, old)
 
 
+def received_signal(should_stop: Callable[[], str | bool]) -> int | None:
+    """The number of the signal a :func:`stop_on_signals` flag received, or None."""
+    name = should_stop()
+    return int(signal.Signals[name]) if isinstance(name, str) else None
+
+
 def run_to_folder(scenario: Scenario, out: str | Path, *, trajectory: bool = True,
                   record_every: int = 1, float32: bool = False,
                   on_step: Callable[[int, Observation, Command], None] | None = None,
-                  should_stop: Callable[[], bool] | None = None,
+                  should_stop: Callable[[], bool | str] | None = None,
                   extra_metrics: dict[str, Any] | None = None) -> RunResult:
     """Simulate ``scenario`` and write its results into the folder ``out``.
 
@@ -83,9 +94,16 @@ def run_to_folder(scenario: Scenario, out: str | Path, *, trajectory: bool = Tru
     Raises
     ------
     ConfigError
-        If the folder cannot be created or written.
+        Before the run: if the folder cannot be created or is not writable,
+        ``record_every`` is below 1, the run would not fit in memory or its
+        trajectory on the disk (:mod:`physherd.preflight`).  After it: if a result file
+        cannot be written (e.g. a full disk); no partial file is left, and a
+        trajectory that fails still lets ``metrics.json`` be written (with
+        ``trajectory_error``) before the error is raised.
     """
+    check_run(scenario, trajectory, record_every, float32)
     folder = ensure_dir(out)
+    check_disk(folder, scenario, trajectory, record_every, float32)
     sim = Simulation(scenario)
     recorder = None
     if trajectory:
@@ -93,14 +111,25 @@ def run_to_folder(scenario: Scenario, out: str | Path, *, trajectory: bool = Tru
                             np.zeros(scenario.herd.count), record_every,
                             np.float32 if float32 else np.float64)
     result = sim.run(recorder=recorder, on_step=on_step, should_stop=should_stop)
+    failed = None  # a trajectory that cannot be written still leaves its metrics
     if recorder is not None:
         recorder.evader_models = sim.herd.model_ids.copy()
-        write_npz(folder / TRAJECTORY_FILE,
-                  recorder.npz_payload(scenario.to_dict(), result.complete))
+        try:
+            write_npz(folder / TRAJECTORY_FILE,
+                      recorder.npz_payload(scenario.to_dict(), result.complete))
+        except ConfigError as exc:
+            failed = str(exc)
     metrics = dict(result.metrics)
     metrics["scenario"] = scenario.to_dict()
     if extra_metrics:
         metrics.update(extra_metrics)
-    write_json(folder / METRICS_FILE, metrics)
+    if failed:
+        metrics["trajectory_error"] = failed
+    try:
+        write_json(folder / METRICS_FILE, metrics)
+    except ConfigError as exc:
+        raise ConfigError(f"{failed}; {exc} too" if failed else str(exc)) from None
     result.metrics = metrics
+    if failed:
+        raise ConfigError(f"{failed}; {METRICS_FILE} was saved without it")
     return result

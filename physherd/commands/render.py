@@ -11,7 +11,7 @@ from ..errors import ConfigError
 if TYPE_CHECKING:
     from ..render.settings import VideoSettings
 
-__all__ = ["register", "add_video_arguments", "video_settings_from_args"]
+__all__ = ["register", "add_video_arguments", "check_video_flags", "video_settings_from_args"]
 
 
 def add_video_arguments(p: argparse.ArgumentParser) -> None:
@@ -29,6 +29,18 @@ def add_video_arguments(p: argparse.ArgumentParser) -> None:
                         "fit: one fixed view of the whole scene")
     g.add_argument("--codec", choices=("mp4v", "h264"), default="mp4v",
                    help="mp4v (OpenCV, default) or h264 (plays in browsers; needs PyAV)")
+
+
+def check_video_flags(args: argparse.Namespace) -> None:
+    """Raise ConfigError if video flags were given without ``--video`` (they would be ignored)."""
+    if args.video:
+        return
+    p = argparse.ArgumentParser(add_help=False)
+    add_video_arguments(p)
+    given = [f"--{k}" for k, v in vars(p.parse_args([])).items() if getattr(args, k) != v]
+    if given:
+        what = "is a video flag" if len(given) == 1 else "are video flags"
+        raise ConfigError(f"{', '.join(given)} {what}: add --video PATH.mp4")
 
 
 def video_settings_from_args(args: argparse.Namespace) -> "VideoSettings":
@@ -60,6 +72,7 @@ def cmd_render(args: argparse.Namespace) -> int:
 
     if not (args.video or args.figure or args.assignment_figure):
         raise ConfigError("nothing to render: give --video, --figure and/or --assignment-figure")
+    check_video_flags(args)
     settings = video_settings_from_args(args) if args.video else None
     for flag, path in (("--figure", args.figure), ("--assignment-figure", args.assignment_figure)):
         if path and not str(path).lower().endswith(".png"):

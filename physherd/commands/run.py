@@ -9,10 +9,10 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-from ..errors import ConfigError
+from ..errors import ConfigError, NonFiniteStateError
 from ..progress import ProgressBar
 from ..scenario import BACKENDS, HERD_MODELS, Scenario, load_scenario
-from .render import add_video_arguments, video_settings_from_args
+from .render import add_video_arguments, check_video_flags, video_settings_from_args
 
 __all__ = ["register", "scenario_from_args", "add_scenario_arguments"]
 
@@ -116,13 +116,14 @@ def summary(metrics: dict[str, Any], s: Scenario, out: Path) -> str:
 def cmd_run(args: argparse.Namespace) -> int:
     from controllers.gains import check_gains
 
-    from ..io import ensure_dir
-    from ..runner import run_to_folder, stop_on_signals
+    from ..io import ensure_dir, json_safe
+    from ..preflight import check_run
+    from ..runner import received_signal, run_to_folder, stop_on_signals
 
     s = scenario_from_args(args)
-    if args.record_every < 1:
-        raise ConfigError(f"--record-every must be >= 1, got {args.record_every}")
     check_gains(s.controller.F, s.controller.H)
+    check_run(s, not args.no_trajectory, args.record_every, args.float32)
+    check_video_flags(args)
     video = None
     if args.video:
         from ..render.renderer import LiveVideo
@@ -161,14 +162,17 @@ def cmd_run(args: argparse.Namespace) -> int:
     bar.close()
     frames = video.close() if video is not None else 0
     if args.json:
-        print(json.dumps(result.metrics, indent=2))
+        print(json.dumps(json_safe(result.metrics), indent=2))
     elif not args.quiet:
         print(summary(result.metrics, s, out))
     if video is not None and not video.error and not args.quiet and not args.json:
         print(f"  video   = {args.video} ({frames} frames)")
+    if result.stopped_by == "watchdog":
+        raise NonFiniteStateError(f"{result.error}; partial results saved in {out}")
     if video is not None and video.error:
         raise ConfigError(f"{video.error}; the run's results are saved in {out}/")
     if not result.complete:
         print(f"physherd run: {result.error}; partial results saved in {out}", file=sys.stderr)
-        return 130 if result.error and result.error.startswith("stopped") else 1
+        signum = received_signal(should_stop)
+        return 128 + signum if signum else 130
     return 0

@@ -9,6 +9,7 @@ Both carry exactly the recorded values, so both give the same frames.
 from __future__ import annotations
 
 import json
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -163,6 +164,8 @@ def load_run(folder: str | Path) -> SavedRun:
     if not path.is_file():
         raise ConfigError(f"{path} not found: render needs a run saved by "
                           "'physherd run --out DIR' (without --no-trajectory)")
+    if not zipfile.is_zipfile(path):
+        raise ConfigError(f"cannot read {path}: not an .npz archive")
     try:
         with np.load(path, allow_pickle=False) as z:
             arrays = {k: z[k] for k in z.files}
