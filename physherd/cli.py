@@ -17,7 +17,7 @@ from .errors import ConfigError, PhysherdError
 __all__ = ["main", "build_parser", "COMMANDS"]
 
 #: Subcommand modules under physherd.commands, in help order.
-COMMANDS = ("run", "gains")
+COMMANDS = ("run", "gains", "bench")
 
 
 class _Parser(argparse.ArgumentParser):

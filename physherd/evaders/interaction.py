@@ -3,8 +3,15 @@
 ``f_j^e = g_j sum_{k != j} d_kj / |d_kj|^2`` with ``d_kj = x_j - x_k`` and
 ``g_j = gamma theta_j`` (0.024 m^2/s for both of the paper's models).
 
-The sum over all pairs is evaluated exactly, in row blocks, so memory stays
-linear in the number of evaders m (about ``block_pairs`` pairs at a time).
+The sum over all pairs is evaluated exactly, in blocks of target rows
+against every source, so memory stays linear in the number of evaders m:
+four scratch arrays of about ``block_pairs`` pairs (256 KiB each by
+default, cache-resident) are reused by every block, and each row's sum is
+one ``einsum`` over all m sources.  The summation order of a row does not
+depend on the block size, except that numpy sums a lone row of more than
+8192 sources in another order; blocks are therefore never one row long
+(when there are two targets or more), so a run is bit-reproducible whatever
+``block_pairs`` is.
 """
 
 from __future__ import annotations
@@ -15,13 +22,17 @@ from .base import outer
 
 __all__ = ["interaction_velocity", "interaction_jacobian", "DEFAULT_BLOCK_PAIRS"]
 
-DEFAULT_BLOCK_PAIRS = 1 << 20
+#: Pairs per block: 32768 float64 pairs are 256 KiB per scratch array.
+DEFAULT_BLOCK_PAIRS = 1 << 15
 
 
 def interaction_velocity(x: np.ndarray, gain: np.ndarray, min_distance: float,
                          targets: np.ndarray | None = None,
                          block_pairs: int = DEFAULT_BLOCK_PAIRS) -> np.ndarray:
     """Repulsion velocity that all evaders ``x`` induce on the ``targets``.
+
+    Exact: every pair is evaluated, O(m k) time for k targets and
+    O(m + block_pairs) memory.
 
     Parameters
     ----------
@@ -35,27 +46,43 @@ def interaction_velocity(x: np.ndarray, gain: np.ndarray, min_distance: float,
     targets : ndarray of int, optional
         Indices of the evaders to evaluate; all when omitted.
     block_pairs : int
-        Pairs evaluated per block.
+        Pairs evaluated per block (at least two target rows per block).
 
     Returns
     -------
     ndarray, shape (len(targets), 2)
     """
-    idx = np.arange(len(x)) if targets is None else np.asarray(targets)
-    out = np.empty((len(idx), 2))
-    sx, sy = x[:, 0], x[:, 1]
+    x = np.asarray(x, dtype=float)
+    m = len(x)
+    sx = np.ascontiguousarray(x[:, 0])
+    sy = np.ascontiguousarray(x[:, 1])
+    if targets is None:
+        tx, ty, g = sx, sy, gain
+    else:
+        idx = np.asarray(targets, dtype=np.intp)
+        tx, ty, g = sx[idx], sy[idx], gain[idx]
+    k = len(tx)
+    out = np.empty((k, 2))
+    if k == 0:
+        return out
     eps2 = min_distance * min_distance
-    rows = max(1, block_pairs // max(1, len(x)))
-    for a in range(0, len(idx), rows):
-        t = idx[a:a + rows]
-        dx = x[t, 0, None] - sx[None, :]
-        dy = x[t, 1, None] - sy[None, :]
-        r2 = dx * dx + dy * dy
-        np.maximum(r2, eps2, out=r2)
-        np.divide(1.0, r2, out=r2)
-        out[a:a + rows, 0] = np.einsum("ij,ij->i", dx, r2)
-        out[a:a + rows, 1] = np.einsum("ij,ij->i", dy, r2)
-    out *= gain[idx, None]
+    rows = min(k, max(2, block_pairs // max(1, m)))
+    dx, dy, r2, tmp = (np.empty((rows, m)) for _ in range(4))
+    for a in range(0, k, rows):
+        n = min(rows, k - a)
+        if n == 1 and a > 0:  # never a lone row (see the module docstring)
+            a, n = a - 1, 2
+        ddx, ddy, rr, tt = dx[:n], dy[:n], r2[:n], tmp[:n]
+        np.subtract(tx[a:a + n, None], sx, out=ddx)
+        np.subtract(ty[a:a + n, None], sy, out=ddy)
+        np.multiply(ddx, ddx, out=rr)
+        np.multiply(ddy, ddy, out=tt)
+        rr += tt
+        np.maximum(rr, eps2, out=rr)
+        np.divide(1.0, rr, out=rr)
+        np.einsum("ij,ij->i", ddx, rr, out=out[a:a + n, 0])
+        np.einsum("ij,ij->i", ddy, rr, out=out[a:a + n, 1])
+    out *= g[:, None]
     return out
 
 

@@ -1,0 +1,294 @@
+"""Benchmark of the control loop: wall time per control period, by stage, and memory.
+
+:func:`bench` drives a :class:`~physherd.simulation.Simulation`'s pieces
+itself, in the order of :meth:`Simulation.run` (assignment, Implicit
+Control, world step, observation, metrics, recording), with
+:func:`time.perf_counter` around each, so the normal run loop carries no
+timing code.  The evader model (``f(x, u)``, Eq. 4, evaluated by the world
+however often it needs it, e.g. once per physics sub-step) is timed by
+wrapping the world's :class:`~physherd.evaders.Herd`; the world stage is the
+world step minus that.
+
+Stages (milliseconds per control period):
+
+==============  ===============================================================
+``assignment``  convex hull + KMeans + furthest vertex (Eqs. 11-13)
+``controller``  Implicit Control (Eqs. 6-10)
+``evader_model``  the herd's f(x, u) inside the world step (Eq. 4)
+``world``       the rest of the world step (integration, saturation; physics)
+``observe``     building the next observation and the finiteness check
+``metrics``     the streaming metrics (Eq. 14)
+``record``      storing the instant in the trajectory recorder
+==============  ===============================================================
+
+Memory: ``peak_traced_bytes`` is the peak of :mod:`tracemalloc` (Python and
+numpy allocations) over a separate pass of a few periods after the timed
+ones, relative to the allocations live before the pass, so it is what one
+control period needs on top of the state and the recorder; tracemalloc
+slows allocation down, so it is never on while timing.  ``max_rss_bytes``
+is the process's high-water resident set (``resource.getrusage``
+``ru_maxrss``): interpreter and libraries included, and never decreasing
+over the benchmarks of one process.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import resource
+import sys
+import time
+import tracemalloc
+from typing import Any, Callable
+
+import numpy as np
+
+from .evaders import Herd
+from .metrics import MetricsAccumulator
+from .observation import Command
+from .recorder import Recorder
+from .runtime import limit_threads
+from .scenario import Scenario
+from .simulation import Simulation
+
+__all__ = ["STAGES", "TimedHerd", "bench", "bench_many", "machine_info"]
+
+#: The stages of one control period, in loop order.
+STAGES = ("assignment", "controller", "evader_model", "world", "observe", "metrics", "record")
+
+
+class TimedHerd:
+    """A :class:`~physherd.evaders.Herd` stand-in that times its f(x, u) calls.
+
+    Delegates every attribute to ``herd``; :meth:`velocity`,
+    :meth:`herder_velocity` and :meth:`interaction` add their wall time to
+    :attr:`elapsed`.  Calls nested inside the real herd are not counted twice.
+
+    Parameters
+    ----------
+    herd : Herd
+        The herd to time.
+
+    Attributes
+    ----------
+    elapsed : float
+        Seconds spent in the timed methods since the last :meth:`take`.
+    """
+
+    def __init__(self, herd: Herd) -> None:
+        self._herd = herd
+        self.elapsed = 0.0
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._herd, name)
+
+    def _timed(self, fn: Callable[..., np.ndarray], *args: Any, **kwargs: Any) -> np.ndarray:
+        t = time.perf_counter()
+        try:
+            return fn(*args, **kwargs)
+        finally:
+            self.elapsed += time.perf_counter() - t
+
+    def velocity(self, *args: Any, **kwargs: Any) -> np.ndarray:
+        """Timed :meth:`Herd.velocity`."""
+        return self._timed(self._herd.velocity, *args, **kwargs)
+
+    def herder_velocity(self, *args: Any, **kwargs: Any) -> np.ndarray:
+        """Timed :meth:`Herd.herder_velocity`."""
+        return self._timed(self._herd.herder_velocity, *args, **kwargs)
+
+    def interaction(self, *args: Any, **kwargs: Any) -> np.ndarray:
+        """Timed :meth:`Herd.interaction`."""
+        return self._timed(self._herd.interaction, *args, **kwargs)
+
+    def take(self) -> float:
+        """The time accumulated since the last call, and reset it."""
+        t, self.elapsed = self.elapsed, 0.0
+        return t
+
+
+class _Loop:
+    """Simulation.run's loop body, stage by stage (see the module docstring)."""
+
+    def __init__(self, scenario: Scenario, capacity: int, record_every: int,
+                 dtype: Any) -> None:
+        self.sim = Simulation(scenario)
+        self.obs = self.sim.reset()
+        self.timed = TimedHerd(self.sim.world.herd)
+        self.sim.world.herd = self.timed  # the controller keeps the real herd
+        s = scenario
+        self.acc = MetricsAccumulator(s.metrics, s.metrics_window)
+        self.recorder = Recorder(capacity, s.herd.count, s.herders.count,
+                                 self.sim.herd.model_ids, record_every, dtype)
+        self.k = 0
+
+    def step(self) -> dict[str, float]:
+        sim, obs, clock = self.sim, self.obs, time.perf_counter
+        t0 = clock()
+        a = sim.controller.assignment.assign(obs.evaders, sim.rng)
+        t1 = clock()
+        v = sim.controller.implicit.velocity(sim.herd, obs.evaders, obs.herders, a.controlled,
+                                             obs.reference, obs.reference_velocity,
+                                             obs.reference_acceleration)
+        cmd = Command(velocity=v, assignment=a)
+        t2 = clock()
+        self.timed.take()
+        sim.world.step(cmd.velocity)
+        vu, vx = sim.world.herder_velocity, sim.world.evader_velocity
+        t3 = clock()
+        model = self.timed.take()
+        self.acc.update(obs.t, obs.evaders, obs.reference, vx, vu)
+        t4 = clock()
+        if self.recorder.wants(self.k) and self.recorder.size < self.recorder.capacity:
+            self.recorder.record(obs, cmd, vu)
+        t5 = clock()
+        sim.step_count += 1
+        self.k += 1
+        self.obs = sim.observation = sim._observe()
+        finite = bool(np.isfinite(self.obs.evaders).all() and np.isfinite(self.obs.herders).all())
+        t6 = clock()
+        if not finite:
+            raise FloatingPointError(f"non-finite state at t = {self.obs.t:.2f} s")
+        return {"assignment": t1 - t0, "controller": t2 - t1, "evader_model": model,
+                "world": t3 - t2 - model, "observe": t6 - t5, "metrics": t4 - t3,
+                "record": t5 - t4}
+
+
+def bench(scenario: Scenario, steps: int = 200, warmup: int = 20, record_every: int = 1,
+          float32: bool = False, memory_steps: int = 5) -> dict[str, Any]:
+    """Time ``steps`` control periods of ``scenario`` after ``warmup`` untimed ones.
+
+    Single-threaded (:func:`~physherd.runtime.limit_threads`).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The run to time (its backend, m, n, models, ...); it is stepped from
+        its seeded initial state for ``warmup + steps + memory_steps``
+        periods, whatever its duration.
+    steps : int
+        Timed control periods.
+    warmup : int
+        Untimed periods first (imports, caches, allocator).
+    record_every : int
+        Recorder sampling, as ``physherd run --record-every``.
+    float32 : bool
+        Record in float32.
+    memory_steps : int
+        Periods of the tracemalloc pass after the timed ones.
+
+    Returns
+    -------
+    dict
+        ``evaders``, ``herders``, ``backend``, ``steps``, ``warmup``,
+        ``median_step_ms``, ``mean_step_ms``, ``p10_step_ms``, ``p90_step_ms``,
+        ``stages_ms`` (median per stage), ``stage_share`` (share of the summed
+        stage medians), ``steps_per_second``, ``realtime_factor`` (T over
+        the median step), ``peak_traced_bytes``, ``max_rss_bytes``.
+    """
+    limit_threads(1)
+    total = warmup + steps + memory_steps
+    loop = _Loop(scenario, total, record_every, np.float32 if float32 else np.float64)
+    for _ in range(warmup):
+        loop.step()
+    times = np.empty((steps, len(STAGES)))
+    for i in range(steps):
+        st = loop.step()
+        times[i] = [st[name] for name in STAGES]
+    tracemalloc.start()
+    try:
+        base, _ = tracemalloc.get_traced_memory()
+        tracemalloc.reset_peak()
+        for _ in range(memory_steps):
+            loop.step()
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    per_step = times.sum(axis=1) * 1e3
+    medians = np.median(times, axis=0) * 1e3
+    med = float(np.median(per_step))
+    return {
+        "backend": scenario.backend,
+        "evaders": scenario.herd.count,
+        "herders": scenario.herders.count,
+        "model": scenario.herd.model,
+        "steps": steps,
+        "warmup": warmup,
+        "median_step_ms": med,
+        "mean_step_ms": float(per_step.mean()),
+        "p10_step_ms": float(np.percentile(per_step, 10)),
+        "p90_step_ms": float(np.percentile(per_step, 90)),
+        "stages_ms": {name: float(v) for name, v in zip(STAGES, medians)},
+        "stage_share": {name: float(v / medians.sum()) if medians.sum() > 0 else 0.0
+                        for name, v in zip(STAGES, medians)},
+        "steps_per_second": 1e3 / med if med > 0 else float("inf"),
+        "realtime_factor": scenario.dt * 1e3 / med if med > 0 else float("inf"),
+        "peak_traced_bytes": int(max(0, peak - base)),
+        "max_rss_bytes": _max_rss(),
+        **loop.sim.world.stats(),
+    }
+
+
+def bench_many(base: Scenario, evaders: list[int], herders: list[int], steps: int,
+               warmup: int = 20, record_every: int = 1, float32: bool = False,
+               on_result: Callable[[dict[str, Any]], None] | None = None) -> dict[str, Any]:
+    """:func:`bench` for every (m, n) combination; the ``physherd bench`` JSON.
+
+    Parameters
+    ----------
+    base : Scenario
+        Every other parameter.
+    evaders, herders : list of int
+        Herd sizes m and team sizes n.
+    steps, warmup, record_every, float32 :
+        As :func:`bench`.
+    on_result : callable, optional
+        Called with each result as it is ready.
+
+    Returns
+    -------
+    dict
+        ``machine`` (:func:`machine_info` before and ``load_after``), the
+        settings, ``memory`` (how memory was measured) and ``results``.
+    """
+    info = machine_info()
+    results = []
+    for n in herders:
+        for m in evaders:
+            s = base.replace({"herd.count": m, "herders.count": n})
+            r = bench(s, steps, warmup, record_every, float32)
+            results.append(r)
+            if on_result is not None:
+                on_result(r)
+    info["load_after"] = _load()
+    return {
+        "machine": info,
+        "backend": base.backend,
+        "steps": steps,
+        "warmup": warmup,
+        "threads": 1,
+        "record_every": record_every,
+        "float32": float32,
+        "memory": {"peak_traced_bytes": "tracemalloc peak over a separate pass, above the "
+                                        "allocations live before it",
+                   "max_rss_bytes": "resource.getrusage ru_maxrss: process high-water mark"},
+        "results": results,
+    }
+
+
+def machine_info() -> dict[str, Any]:
+    """Where the benchmark ran: CPUs, load average, Python and numpy versions."""
+    return {"cpus": os.cpu_count(), "load_before": _load(), "platform": platform.platform(),
+            "python": platform.python_version(), "numpy": np.__version__}
+
+
+def _load() -> list[float] | None:
+    try:
+        return [round(v, 2) for v in os.getloadavg()]
+    except OSError:  # pragma: no cover (platforms without it)
+        return None
+
+
+def _max_rss() -> int:
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return int(rss if sys.platform == "darwin" else rss * 1024)  # bytes on macOS, KiB on Linux
