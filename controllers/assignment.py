@@ -14,11 +14,12 @@ evaders (a single point).
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
+
+from .kmeans import KMEANS_BACKENDS, kmeans
 
 __all__ = ["Assignment", "DynamicAssignment", "convex_hull_vertices", "furthest_per_cluster"]
 
@@ -94,11 +95,20 @@ class DynamicAssignment:
         n, the number of herders (upper bound on the clusters p).
     n_init : int
         KMeans restarts (scikit-learn ``n_init``).
+    kmeans : {"sklearn", "numpy"}
+        KMeans implementation (:mod:`controllers.kmeans`): scikit-learn's,
+        the reference, or the same algorithm in numpy (faster on a few
+        dozen points, equal up to rounding ties).
     """
 
-    def __init__(self, n_herders: int, n_init: int = 1) -> None:
+    def __init__(self, n_herders: int, n_init: int = 1, kmeans: str = "sklearn") -> None:
+        if kmeans not in KMEANS_BACKENDS:
+            from physherd.errors import ConfigError  # (physherd imports this package)
+
+            raise ConfigError(f"kmeans must be one of {KMEANS_BACKENDS}, got {kmeans!r}")
         self.n_herders = n_herders
         self.n_init = n_init
+        self.kmeans = kmeans
 
     def assign(self, x: np.ndarray, rng: np.random.Generator) -> Assignment:
         """Assign the evaders to control for the herd positions ``x`` (m, 2).
@@ -114,21 +124,10 @@ class DynamicAssignment:
             labels = np.arange(p)
             centres = pts.copy()
         else:
-            labels, centres = _kmeans(pts, p, self.n_init, seed)
+            centres = kmeans(pts, p, self.n_init, seed, self.kmeans)
+            # each hull vertex in its nearest centre's cluster (Algorithm 1, NOTES §3)
+            d2 = ((pts[:, None, :] - centres[None, :, :]) ** 2).sum(axis=2)
+            labels = np.argmin(d2, axis=1)
         rows = furthest_per_cluster(pts, labels, centres)
         return Assignment(hull=hull, labels=labels.astype(np.intp), centres=centres,
                           controlled=hull[rows])
-
-
-def _kmeans(pts: np.ndarray, k: int, n_init: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
-    from sklearn.cluster import KMeans
-    from sklearn.exceptions import ConvergenceWarning
-
-    with warnings.catch_warnings():
-        # coincident hull vertices can leave fewer distinct points than k
-        warnings.simplefilter("ignore", ConvergenceWarning)
-        km = KMeans(n_clusters=k, n_init=n_init, random_state=seed).fit(pts)
-    centres = np.asarray(km.cluster_centers_, dtype=float)
-    # each hull vertex in its nearest centre's cluster (Algorithm 1, NOTES §3)
-    d2 = ((pts[:, None, :] - centres[None, :, :]) ** 2).sum(axis=2)
-    return np.argmin(d2, axis=1), centres

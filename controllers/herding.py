@@ -38,7 +38,7 @@ class HerdingController:
         self.spec = spec
         self.n_herders = n_herders
         self.v_max = v_max
-        self.assignment = DynamicAssignment(n_herders, spec.kmeans_n_init)
+        self.assignment = DynamicAssignment(n_herders, spec.kmeans_n_init, spec.kmeans)
         self.implicit = ImplicitController(spec.F, spec.H, spec.damping, v_max,
                                            spec.model, spec.feedforward)
 

@@ -241,6 +241,11 @@ class ControllerSpec:
         Add the reference's explicit time derivative (F xdot* + xddot*) to dh/dt.
     kmeans_n_init : int
         KMeans restarts per assignment (scikit-learn ``n_init``).
+    kmeans : {"sklearn", "numpy"}
+        KMeans implementation of the assignment (:mod:`controllers.kmeans`):
+        ``"sklearn"``, the reference, or ``"numpy"``, the same algorithm
+        without scikit-learn's per-call overhead (equal up to rounding ties;
+        docs/performance.md).
     """
 
     F: float = 0.25
@@ -249,6 +254,7 @@ class ControllerSpec:
     model: str = "reduced"
     feedforward: bool = False
     kmeans_n_init: int = 1
+    kmeans: str = "sklearn"
 
     def __post_init__(self) -> None:
         _set(self, "F", _finite("controller.F", self.F, positive=True))
@@ -258,6 +264,7 @@ class ControllerSpec:
         if not isinstance(self.feedforward, bool):
             raise ConfigError(f"controller.feedforward must be true or false, got {self.feedforward!r}")
         _set(self, "kmeans_n_init", _integer("controller.kmeans_n_init", self.kmeans_n_init, minimum=1))
+        _set(self, "kmeans", _choice("controller.kmeans", self.kmeans, ("sklearn", "numpy")))
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,172 @@
+"""KMeans for the few hull vertices of Eq. 12: scikit-learn's, or the same algorithm in numpy.
+
+scikit-learn's :class:`~sklearn.cluster.KMeans` is the reference (the
+authors' choice) and the default.  On a few dozen points its per-call
+overhead (input validation, thread-pool queries) is about 0.7 ms
+single-threaded, a large part of a control period for m in the hundreds.
+
+:func:`lloyd_kmeans` is the same method in plain numpy: greedy k-means++
+seeding with ``2 + floor(ln k)`` local trials per centre, drawn from
+:class:`numpy.random.RandomState` seeded like scikit-learn's
+``random_state`` (the same draws in the same order), on mean-centred data;
+then Lloyd iterations until the labels stop changing or the total squared
+centre shift is at most ``1e-4`` times the mean per-axis variance, at most
+300 iterations, an empty cluster taking the point furthest from its centre;
+``n_init`` restarts keep the lowest inertia.  Distances are computed as
+scikit-learn does (``|x|^2 - 2 x.c + |c|^2`` with the same matrix shapes),
+but its compiled Lloyd step may round differently, so a tie within rounding
+may break the other way.  docs/performance.md gives the measured agreement and its effect on the
+metrics; choose it with ``controller.kmeans = "numpy"``.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+
+__all__ = ["KMEANS_BACKENDS", "kmeans", "lloyd_kmeans", "sklearn_kmeans"]
+
+#: ``controller.kmeans`` choices.
+KMEANS_BACKENDS = ("sklearn", "numpy")
+
+
+def sklearn_kmeans(pts: np.ndarray, k: int, n_init: int, seed: int) -> np.ndarray:
+    """Centres of scikit-learn's KMeans(k, n_init, random_state=seed) on ``pts``, shape (k, 2)."""
+    from sklearn.cluster import KMeans
+    from sklearn.exceptions import ConvergenceWarning
+
+    with warnings.catch_warnings():
+        # coincident hull vertices can leave fewer distinct points than k
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        km = KMeans(n_clusters=k, n_init=n_init, random_state=seed).fit(pts)
+    return np.asarray(km.cluster_centers_, dtype=float)
+
+
+def _expanded_sq_dist(a: np.ndarray, b: np.ndarray, bb: np.ndarray) -> np.ndarray:
+    """``|a|^2 - 2 a.b + |b|^2`` clipped at 0, in scikit-learn's order (its rounding)."""
+    d = -2.0 * (a @ b.T)
+    d += np.einsum("ij,ij->i", a, a)[:, None]
+    d += bb[None, :]
+    return np.maximum(d, 0.0, out=d)
+
+
+def _plusplus(x: np.ndarray, k: int, rs: np.random.RandomState) -> np.ndarray:
+    """Greedy k-means++ seeding (scikit-learn's ``_kmeans_plusplus``, unit weights).
+
+    The arrays keep scikit-learn's shapes, so its matrix products (and their
+    rounding) are the same.
+    """
+    n = len(x)
+    trials = 2 + int(np.log(k))
+    weights = np.ones(n)
+    xx = np.einsum("ij,ij->i", x, x)
+    centres = np.empty((k, 2))
+    first = rs.choice(n, p=weights / weights.sum())
+    centres[0] = x[first]
+    closest = _expanded_sq_dist(x[first:first + 1], x, xx)  # (1, n)
+    pot = closest @ weights  # (1,)
+    for c in range(1, k):
+        draws = rs.uniform(size=trials) * pot
+        cand = np.minimum(np.searchsorted(np.cumsum(weights * closest), draws), n - 1)
+        d = np.minimum(closest, _expanded_sq_dist(x[cand], x, xx))
+        pots = d @ weights.reshape(-1, 1)
+        best = int(np.argmin(pots))
+        pot, closest = pots[best], d[best]
+        centres[c] = x[cand[best]]
+    return centres
+
+
+def _nearest(x: np.ndarray, centres: np.ndarray) -> np.ndarray:
+    """Nearest centre of each point by ``|c|^2 - 2 x.c`` (scikit-learn's Lloyd step)."""
+    d = -2.0 * (x @ centres.T)
+    d += np.einsum("ij,ij->i", centres, centres)[None, :]
+    return np.argmin(d, axis=1)
+
+
+def _relocate_empty(x: np.ndarray, old: np.ndarray, labels: np.ndarray, sums: np.ndarray,
+                    counts: np.ndarray) -> None:
+    """Give each empty cluster the point furthest from its centre (scikit-learn's rule)."""
+    empty = np.flatnonzero(counts == 0)
+    if not len(empty):
+        return
+    dist = ((x - old[labels]) ** 2).sum(axis=1)
+    if np.max(dist) == 0:
+        return
+    far = np.argpartition(dist, -len(empty))[:-len(empty) - 1:-1]
+    for new_id, i in zip(empty, far):  # a few clusters at most
+        sums[labels[i]] -= x[i]
+        sums[new_id] = x[i]
+        counts[new_id] = 1.0
+        counts[labels[i]] -= 1.0
+
+
+def _lloyd(x: np.ndarray, centres: np.ndarray, tol: float,
+           max_iter: int = 300) -> tuple[np.ndarray, np.ndarray, float]:
+    """Lloyd iterations from ``centres`` (scikit-learn's ``_kmeans_single_lloyd``).
+
+    Returns labels, centres and inertia.
+    """
+    k = len(centres)
+    labels_old = np.full(len(x), -1)
+    converged = False
+    for _ in range(max_iter):
+        labels = _nearest(x, centres)
+        counts = np.bincount(labels, minlength=k).astype(float)
+        sums = np.column_stack([np.bincount(labels, x[:, 0], k), np.bincount(labels, x[:, 1], k)])
+        _relocate_empty(x, centres, labels, sums, counts)
+        full = counts > 0
+        sums[full] *= (1.0 / counts[full])[:, None]
+        shift = float((np.sqrt(((sums - centres) ** 2).sum(axis=1)) ** 2).sum())
+        centres = sums
+        if np.array_equal(labels, labels_old):
+            converged = True
+            break
+        if shift <= tol:
+            break
+        labels_old = labels
+    if not converged:
+        labels = _nearest(x, centres)
+    inertia = float(((x - centres[labels]) ** 2).sum())
+    return labels, centres, inertia
+
+
+def lloyd_kmeans(pts: np.ndarray, k: int, n_init: int, seed: int) -> np.ndarray:
+    """KMeans in numpy, following scikit-learn's algorithm (module docstring).
+
+    Parameters
+    ----------
+    pts : ndarray, shape (h, 2)
+        The points (hull vertices) [m].
+    k : int
+        Number of clusters (at most h).
+    n_init : int
+        Restarts; the lowest inertia is kept.
+    seed : int
+        Seed of the :class:`numpy.random.RandomState` of the seeding.
+
+    Returns
+    -------
+    ndarray, shape (k, 2)
+        The centres [m].
+    """
+    mean = pts.mean(axis=0)
+    x = pts - mean
+    tol = float(np.mean(np.var(x, axis=0))) * 1e-4
+    rs = np.random.RandomState(seed)
+    best: tuple[float, np.ndarray] | None = None
+    for _ in range(n_init):
+        _, centres, inertia = _lloyd(x, _plusplus(x, k, rs), tol)
+        if best is None or inertia < best[0]:
+            best = (inertia, centres)
+    assert best is not None
+    return best[1] + mean
+
+
+_BACKENDS = {"sklearn": sklearn_kmeans, "numpy": lloyd_kmeans}
+
+
+def kmeans(pts: np.ndarray, k: int, n_init: int, seed: int, backend: str = "sklearn"
+           ) -> np.ndarray:
+    """KMeans centres of ``pts`` with the chosen implementation (:data:`KMEANS_BACKENDS`)."""
+    return _BACKENDS[backend](pts, k, n_init, seed)
