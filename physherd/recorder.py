@@ -64,7 +64,9 @@ class Recorder:
         self.steps = steps
         n = n_herders
         self.t = np.zeros(k)
-        self.evaders = np.zeros((k, n_evaders, 2), dtype=dtype)
+        self.n_evaders = n_evaders
+        self.dtype = np.dtype(dtype)
+        self.evaders = self._allocate_evaders(k)
         self.herders = np.zeros((k, n, 2), dtype=dtype)
         self.herder_velocity = np.zeros((k, n, 2), dtype=dtype)
         self.reference = np.zeros((k, 2))
@@ -76,6 +78,13 @@ class Recorder:
         self._labels: list[np.ndarray] = []
         self.size = 0
 
+    def _allocate_evaders(self, capacity: int) -> np.ndarray:
+        """Storage of the [K, m, 2] positions (in memory here; streamed by subclasses)."""
+        return np.zeros((capacity, self.n_evaders, 2), dtype=self.dtype)
+
+    def _store_evaders(self, k: int, x: np.ndarray) -> None:
+        self.evaders[k] = x
+
     def wants(self, step: int) -> bool:
         """Whether the instant after ``step`` periods is recorded."""
         return step % self.record_every == 0 or step == self.steps
@@ -84,7 +93,7 @@ class Recorder:
         """Store one instant: what was observed, the assignment, the velocity applied."""
         k = self.size
         self.t[k] = obs.t
-        self.evaders[k] = obs.evaders
+        self._store_evaders(k, obs.evaders)
         self.herders[k] = obs.herders
         self.herder_velocity[k] = herder_velocity
         self.reference[k] = obs.reference

@@ -20,6 +20,7 @@ from .observation import Command, Observation
 from .recorder import Recorder
 from .scenario import Scenario
 from .simulation import RunResult, Simulation
+from .streaming import StreamingRecorder
 
 __all__ = ["run_to_folder", "stop_on_signals", "METRICS_FILE", "TRAJECTORY_FILE"]
 
@@ -53,7 +54,7 @@ def stop_on_signals() -> Iterator[Callable[[], bool]]:
 
 
 def run_to_folder(scenario: Scenario, out: str | Path, *, trajectory: bool = True,
-                  record_every: int = 1, float32: bool = False,
+                  record_every: int = 1, float32: bool = False, stream: bool = False,
                   on_step: Callable[[int, Observation, Command], None] | None = None,
                   should_stop: Callable[[], bool] | None = None,
                   extra_metrics: dict[str, Any] | None = None) -> RunResult:
@@ -71,6 +72,10 @@ def run_to_folder(scenario: Scenario, out: str | Path, *, trajectory: bool = Tru
         Keep every k-th control instant in the trajectory.
     float32 : bool
         Store positions and velocities as float32.
+    stream : bool
+        Append the evader positions to a spool file as they are recorded
+        (:class:`~physherd.streaming.StreamingRecorder`), so memory does not
+        grow with the trajectory; same ``trajectory.npz`` in the end.
     on_step, should_stop : callable, optional
         Passed to :meth:`Simulation.run`.
     extra_metrics : dict, optional
@@ -87,16 +92,25 @@ def run_to_folder(scenario: Scenario, out: str | Path, *, trajectory: bool = Tru
     """
     folder = ensure_dir(out)
     sim = Simulation(scenario)
-    recorder = None
-    if trajectory:
-        recorder = Recorder(scenario.steps, scenario.herd.count, scenario.herders.count,
-                            np.zeros(scenario.herd.count), record_every,
-                            np.float32 if float32 else np.float64)
-    result = sim.run(recorder=recorder, on_step=on_step, should_stop=should_stop)
-    if recorder is not None:
-        recorder.evader_models = sim.herd.model_ids.copy()
-        write_npz(folder / TRAJECTORY_FILE,
-                  recorder.npz_payload(scenario.to_dict(), result.complete))
+    recorder: Recorder | None = None
+    shape = (scenario.steps, scenario.herd.count, scenario.herders.count,
+             np.zeros(scenario.herd.count), record_every, np.float32 if float32 else np.float64)
+    if trajectory and stream:
+        recorder = StreamingRecorder(folder / TRAJECTORY_FILE, *shape)
+    elif trajectory:
+        recorder = Recorder(*shape)
+    try:
+        result = sim.run(recorder=recorder, on_step=on_step, should_stop=should_stop)
+        if recorder is not None:
+            recorder.evader_models = sim.herd.model_ids.copy()
+            if isinstance(recorder, StreamingRecorder):
+                recorder.write(scenario.to_dict(), result.complete)
+            else:
+                write_npz(folder / TRAJECTORY_FILE,
+                          recorder.npz_payload(scenario.to_dict(), result.complete))
+    finally:
+        if isinstance(recorder, StreamingRecorder):
+            recorder.close()
     metrics = dict(result.metrics)
     metrics["scenario"] = scenario.to_dict()
     if extra_metrics:

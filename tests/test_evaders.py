@@ -158,3 +158,18 @@ def test_coincident_points_stay_finite():
     assert np.isfinite(v).all()
     f, dfdx, dfdu, _ = implicit_jacobians(herd, x, u, np.array([0, 1]), "full")
     assert np.isfinite(f).all() and np.isfinite(dfdx).all() and np.isfinite(dfdu).all()
+
+
+def test_interaction_independent_of_block_size_beyond_8192_sources():
+    # numpy sums a lone row of > 8192 values in another order: blocks never hold one row
+    from physherd.evaders import interaction_velocity
+
+    rng = np.random.default_rng(3)
+    m = 8200
+    x = rng.normal(0.0, 30.0, (m, 2))
+    g = np.full(m, 0.024)
+    targets = np.arange(0, m, 410)  # 20 targets
+    ref = interaction_velocity(x, g, 1e-3, targets, block_pairs=10**9)
+    for pairs in (1, 3 * m, 7 * m):
+        np.testing.assert_array_equal(interaction_velocity(x, g, 1e-3, targets, block_pairs=pairs), ref)
+    np.testing.assert_array_equal(interaction_velocity(x, g, 1e-3)[targets], ref)

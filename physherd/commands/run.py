@@ -81,6 +81,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--record-every", type=int, default=1, metavar="K",
                    help="keep every K-th control instant in trajectory.npz")
     p.add_argument("--float32", action="store_true", help="store the trajectory as float32")
+    p.add_argument("--stream", action="store_true",
+                   help="append evader positions to disk as they are recorded (long or large "
+                        "runs: memory does not grow with the trajectory)")
     p.add_argument("--no-trajectory", action="store_true", help="write metrics.json only")
     p.add_argument("--json", action="store_true", help="print metrics.json to stdout")
     p.add_argument("--quiet", action="store_true", help="no summary, no progress bar")
@@ -127,6 +130,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     with stop_on_signals() as should_stop:
         result = run_to_folder(s, out, trajectory=not args.no_trajectory,
                                record_every=args.record_every, float32=args.float32,
+                               stream=args.stream,
                                on_step=on_step if bar.enabled else None,
                                should_stop=should_stop)
     bar.close()
