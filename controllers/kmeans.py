@@ -21,6 +21,7 @@ metrics; choose it with ``controller.kmeans = "numpy"``.
 
 from __future__ import annotations
 
+import threading
 import warnings
 
 import numpy as np
@@ -153,7 +154,7 @@ def lloyd_kmeans(pts: np.ndarray, k: int, n_init: int, seed: int) -> np.ndarray:
     mean = pts.mean(axis=0)
     x = pts - mean
     tol = float(np.mean(np.var(x, axis=0))) * 1e-4
-    rs = np.random.RandomState(seed)
+    rs = _random_state(seed)
     best: tuple[float, np.ndarray] | None = None
     for _ in range(n_init):
         _, centres, inertia = _lloyd(x, _plusplus(x, k, rs), tol)
@@ -161,6 +162,18 @@ def lloyd_kmeans(pts: np.ndarray, k: int, n_init: int, seed: int) -> np.ndarray:
             best = (inertia, centres)
     assert best is not None
     return best[1] + mean
+
+
+_LOCAL = threading.local()
+
+
+def _random_state(seed: int) -> np.random.RandomState:
+    """``RandomState(seed)``: one per thread, re-seeded (6 us instead of 0.3 ms to build)."""
+    rs = getattr(_LOCAL, "rs", None)
+    if rs is None:
+        rs = _LOCAL.rs = np.random.RandomState()
+    rs.seed(seed)
+    return rs
 
 
 _BACKENDS = {"sklearn": sklearn_kmeans, "numpy": lloyd_kmeans}
