@@ -124,6 +124,7 @@ class _Loop:
 
     def step(self) -> dict[str, float]:
         sim, obs, clock = self.sim, self.obs, time.perf_counter
+        c0 = time.thread_time()
         t0 = clock()
         a = sim.controller.assignment.assign(obs.evaders, sim.rng)
         t1 = clock()
@@ -147,11 +148,12 @@ class _Loop:
         self.obs = sim.observation = sim._observe()
         finite = bool(np.isfinite(self.obs.evaders).all() and np.isfinite(self.obs.herders).all())
         t6 = clock()
+        c6 = time.thread_time()
         if not finite:
             raise FloatingPointError(f"non-finite state at t = {self.obs.t:.2f} s")
         return {"assignment": t1 - t0, "controller": t2 - t1, "evader_model": model,
                 "world": t3 - t2 - model, "observe": t6 - t5, "metrics": t4 - t3,
-                "record": t5 - t4}
+                "record": t5 - t4, "cpu": c6 - c0}
 
 
 def bench(scenario: Scenario, steps: int = 200, warmup: int = 20, record_every: int = 1,
@@ -181,7 +183,9 @@ def bench(scenario: Scenario, steps: int = 200, warmup: int = 20, record_every: 
     -------
     dict
         ``evaders``, ``herders``, ``backend``, ``steps``, ``warmup``,
-        ``median_step_ms``, ``mean_step_ms``, ``p10_step_ms``, ``p90_step_ms``,
+        ``median_step_ms``, ``mean_step_ms``, ``p10_step_ms``, ``p90_step_ms``
+        (wall time), ``median_step_cpu_ms`` (the thread's CPU time per period:
+        what a busy machine's time slicing does not inflate),
         ``stages_ms`` (median per stage), ``stage_share`` (share of the summed
         stage medians), ``steps_per_second``, ``realtime_factor`` (T over
         the median step), ``peak_traced_bytes``, ``max_rss_bytes``.
@@ -192,9 +196,11 @@ def bench(scenario: Scenario, steps: int = 200, warmup: int = 20, record_every: 
     for _ in range(warmup):
         loop.step()
     times = np.empty((steps, len(STAGES)))
+    cpu = np.empty(steps)
     for i in range(steps):
         st = loop.step()
         times[i] = [st[name] for name in STAGES]
+        cpu[i] = st["cpu"]
     tracemalloc.start()
     try:
         base, _ = tracemalloc.get_traced_memory()
@@ -216,6 +222,7 @@ def bench(scenario: Scenario, steps: int = 200, warmup: int = 20, record_every: 
         "warmup": warmup,
         "median_step_ms": med,
         "mean_step_ms": float(per_step.mean()),
+        "median_step_cpu_ms": float(np.median(cpu) * 1e3),
         "p10_step_ms": float(np.percentile(per_step, 10)),
         "p90_step_ms": float(np.percentile(per_step, 90)),
         "stages_ms": {name: float(v) for name, v in zip(STAGES, medians)},

@@ -12,7 +12,7 @@ from physherd.scenario import HerdSpec, HerderSpec, Scenario
 from physherd.simulation import Simulation
 
 RESULT_KEYS = {"backend", "evaders", "herders", "model", "steps", "warmup", "median_step_ms",
-               "mean_step_ms", "p10_step_ms", "p90_step_ms", "stages_ms", "stage_share",
+               "mean_step_ms", "median_step_cpu_ms", "p10_step_ms", "p90_step_ms", "stages_ms", "stage_share",
                "steps_per_second", "realtime_factor", "peak_traced_bytes", "max_rss_bytes"}
 
 
@@ -43,7 +43,7 @@ def test_bench_table_lists_every_size(capsys):
                  "--warmup", "0"]) == 0
     lines = capsys.readouterr().out.splitlines()
     rows = [ln.split() for ln in lines if ln.strip() and ln.split()[0] == "10"]
-    assert [r[1] for r in rows] == ["2", "3"] and all(len(r) == 4 + len(STAGES) + 2 for r in rows)
+    assert [r[1] for r in rows] == ["2", "3"] and all(len(r) == 5 + len(STAGES) + 2 for r in rows)
 
 
 @pytest.mark.parametrize("argv", [["--evaders", "0"], ["--evaders", "a,b"], ["--steps", "0"],

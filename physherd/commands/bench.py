@@ -51,7 +51,7 @@ def format_result(r: dict[str, Any]) -> str:
     st = r["stages_ms"]
     stages = "  ".join(f"{st[k]:8.3f}" for k in st)
     return (f"{r['evaders']:>7d} {r['herders']:>3d} {r['median_step_ms']:9.3f} "
-            f"{r['p90_step_ms']:9.3f}  {stages}  {r['peak_traced_bytes'] / 2**20:8.1f} "
+            f"{r['p90_step_ms']:9.3f} {r['median_step_cpu_ms']:9.3f}  {stages}  {r['peak_traced_bytes'] / 2**20:8.1f} "
             f"{r['max_rss_bytes'] / 2**20:8.0f}")
 
 
@@ -59,7 +59,7 @@ def _header() -> str:
     from ..bench import STAGES
 
     names = "  ".join(f"{k[:8]:>8s}" for k in STAGES)
-    return (f"{'m':>7s} {'n':>3s} {'median':>9s} {'p90':>9s}  {names}  {'step MiB':>8s} "
+    return (f"{'m':>7s} {'n':>3s} {'median':>9s} {'p90':>9s} {'cpu':>9s}  {names}  {'step MiB':>8s} "
             f"{'RSS MiB':>8s}\n" + " " * 12 + "(ms per control period)")
 
 
