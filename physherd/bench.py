@@ -182,7 +182,7 @@ def bench(scenario: Scenario, steps: int = 200, warmup: int = 20, record_every: 
     Returns
     -------
     dict
-        ``evaders``, ``herders``, ``backend``, ``steps``, ``warmup``,
+        ``evaders``, ``herders``, ``backend``, ``model``, ``kmeans``, ``steps``, ``warmup``,
         ``median_step_ms``, ``mean_step_ms``, ``p10_step_ms``, ``p90_step_ms``
         (wall time), ``median_step_cpu_ms`` (the thread's CPU time per period:
         what a busy machine's time slicing does not inflate),
@@ -218,6 +218,7 @@ def bench(scenario: Scenario, steps: int = 200, warmup: int = 20, record_every: 
         "evaders": scenario.herd.count,
         "herders": scenario.herders.count,
         "model": scenario.herd.model,
+        "kmeans": scenario.controller.kmeans,
         "steps": steps,
         "warmup": warmup,
         "median_step_ms": med,

@@ -11,7 +11,7 @@ from physherd.recorder import Recorder
 from physherd.scenario import HerdSpec, HerderSpec, Scenario
 from physherd.simulation import Simulation
 
-RESULT_KEYS = {"backend", "evaders", "herders", "model", "steps", "warmup", "median_step_ms",
+RESULT_KEYS = {"backend", "evaders", "herders", "model", "kmeans", "steps", "warmup", "median_step_ms",
                "mean_step_ms", "median_step_cpu_ms", "p10_step_ms", "p90_step_ms", "stages_ms", "stage_share",
                "steps_per_second", "realtime_factor", "peak_traced_bytes", "max_rss_bytes"}
 
