@@ -98,7 +98,7 @@ class StreamingRecorder(Recorder):
                     if key == "t":  # keep np.savez's key order: t, evaders, ...
                         _entry(zf, key, arr)
                         with zf.open("evaders.npy", "w", force_zip64=True) as f:
-                            np.lib.format.write_array_header_2_0(f, header)
+                            _write_header(f, header)
                             if self.spool_path is not None:
                                 with open(self.spool_path, "rb") as src:
                                     shutil.copyfileobj(src, f, _COPY_BYTES)
@@ -120,6 +120,14 @@ class StreamingRecorder(Recorder):
             except FileNotFoundError:
                 pass
             self.spool_path = None
+
+
+def _write_header(f: IO[bytes], header: dict[str, Any]) -> None:
+    """The .npy header, version 1.0 as np.savez writes it (2.0 if it does not fit)."""
+    try:
+        np.lib.format.write_array_header_1_0(f, header)
+    except ValueError:
+        np.lib.format.write_array_header_2_0(f, header)
 
 
 def _entry(zf: zipfile.ZipFile, key: str, arr: np.ndarray) -> None:

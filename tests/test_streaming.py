@@ -59,3 +59,13 @@ def test_cli_stream_flag(tmp_path):
                  "--quiet", "--out", str(out)]) == 0
     with np.load(out / "trajectory.npz") as z:
         assert z["evaders"].shape == (26, 15, 2)
+
+
+def test_streamed_evaders_entry_is_byte_identical(tmp_path):
+    import zipfile
+
+    run_to_folder(small(1.0), tmp_path / "mem")
+    run_to_folder(small(1.0), tmp_path / "str", stream=True)
+    with zipfile.ZipFile(tmp_path / "mem" / "trajectory.npz") as a, \
+            zipfile.ZipFile(tmp_path / "str" / "trajectory.npz") as b:
+        assert a.read("evaders.npy") == b.read("evaders.npy")
