@@ -63,7 +63,10 @@ def _plusplus(x: np.ndarray, k: int, rs: np.random.RandomState) -> np.ndarray:
     weights = np.ones(n)
     xx = np.einsum("ij,ij->i", x, x)
     centres = np.empty((k, 2))
-    first = rs.choice(n, p=weights / weights.sum())
+    # rs.choice(n, p=weights / weights.sum()) without its argument checks (same draw)
+    cdf = np.cumsum(weights / weights.sum())
+    cdf /= cdf[-1]
+    first = int(cdf.searchsorted(rs.random_sample(), side="right"))
     centres[0] = x[first]
     closest = _expanded_sq_dist(x[first:first + 1], x, xx)  # (1, n)
     pot = closest @ weights  # (1,)
@@ -153,7 +156,10 @@ def lloyd_kmeans(pts: np.ndarray, k: int, n_init: int, seed: int) -> np.ndarray:
     """
     mean = pts.mean(axis=0)
     x = pts - mean
-    tol = float(np.mean(np.var(x, axis=0))) * 1e-4
+    # float(np.mean(np.var(x, axis=0))), the same operations without the wrappers
+    d = x - x.sum(axis=0, keepdims=True) / len(x)
+    var = (d * d).sum(axis=0) / len(x)
+    tol = float((var[0] + var[1]) / 2.0) * 1e-4
     rs = _random_state(seed)
     best: tuple[float, np.ndarray] | None = None
     for _ in range(n_init):
