@@ -6,7 +6,7 @@
 The sum over all pairs is evaluated exactly, in blocks of target rows
 against every source, so memory stays linear in the number of evaders m:
 four scratch arrays of about ``block_pairs`` pairs (256 KiB each by
-default, cache-resident) are reused by every block, and each row's sum is
+default, cache-resident) are reused by every block and every call, and each row's sum is
 one ``einsum`` over all m sources.  The summation order of a row does not
 depend on the block size, except that numpy sums a lone row of more than
 8192 sources in another order; blocks are therefore never one row long
@@ -15,6 +15,8 @@ depend on the block size, except that numpy sums a lone row of more than
 """
 
 from __future__ import annotations
+
+import threading
 
 import numpy as np
 
@@ -67,7 +69,7 @@ def interaction_velocity(x: np.ndarray, gain: np.ndarray, min_distance: float,
         return out
     eps2 = min_distance * min_distance
     rows = min(k, max(2, block_pairs // max(1, m)))
-    dx, dy, r2, tmp = (np.empty((rows, m)) for _ in range(4))
+    dx, dy, r2, tmp = _scratch(rows, m)
     for a in range(0, k, rows):
         n = min(rows, k - a)
         if n == 1 and a > 0:  # never a lone row (see the module docstring)
@@ -84,6 +86,22 @@ def interaction_velocity(x: np.ndarray, gain: np.ndarray, min_distance: float,
         np.einsum("ij,ij->i", ddy, rr, out=out[a:a + n, 1])
     out *= g[:, None]
     return out
+
+
+_LOCAL = threading.local()
+
+
+def _scratch(rows: int, m: int) -> tuple[np.ndarray, ...]:
+    """Four (rows, m) work arrays, kept per thread between calls.
+
+    Fresh 256 KiB arrays on every call cost page faults (they are mmap-ed)
+    comparable to the arithmetic at m = 300; the same buffers are reused while
+    the block shape stays the same.
+    """
+    buf = getattr(_LOCAL, "buf", None)
+    if buf is None or buf[0].shape != (rows, m):
+        buf = _LOCAL.buf = tuple(np.empty((rows, m)) for _ in range(4))
+    return buf
 
 
 def interaction_jacobian(xe: np.ndarray, ge: np.ndarray, sources: np.ndarray,
