@@ -68,8 +68,9 @@ def interaction_velocity(x: np.ndarray, gain: np.ndarray, min_distance: float,
     if k == 0:
         return out
     eps2 = min_distance * min_distance
-    rows = min(k, max(2, block_pairs // max(1, m)))
-    dx, dy, r2, tmp = _scratch(rows, m)
+    cap = max(2, block_pairs // max(1, m))
+    rows = min(k, cap)
+    dx, dy, r2, tmp = _scratch(cap, m)
     for a in range(0, k, rows):
         n = min(rows, k - a)
         if n == 1 and a > 0:  # never a lone row (see the module docstring)
