@@ -1,0 +1,364 @@
+"""A physically simulated herd on pymunk 7: bodies, contacts, drag and saturation.
+
+Every evader is a dynamic disc (radius, mass, friction, elasticity from
+:class:`~physherd.scenario.PhysicsSpec`) that does not rotate.  Its behaviour
+model (Eq. 3) gives a desired velocity ``v_j* = sat(f_j(x, u), v_max)`` (Eq. 4);
+the body feels the viscous drag
+
+    F_j = m_j (v_j* - v_j) / tau,
+
+applied in its exact discrete form ``m_j (v_j* - v_j) (1 - exp(-h/tau)) / h``
+over each sub-step h, so that without contacts ``v_j`` relaxes to ``v_j*`` with
+time constant tau (``physics.response_time``), stably for any tau > 0.  With
+tau = 0 the body has no inertia of its own: its velocity is set to ``v_j*``
+before every sub-step and only contacts change it; with one sub-step per
+period and no contacts this is exactly the kinematic world's Euler step
+(bit for bit, a test checks it).
+
+Herders are dynamic discs driven by the same kind of servo force toward their
+commanded velocity ``sat(udot_i, v_max)`` (contacts with evaders and walls act
+on them), or kinematic bodies whose velocity is imposed (the ideal robot:
+infinite mass, so it pushes evaders aside and passes through walls).
+
+One control period T is ``physics.substeps`` pymunk steps of h = T / substeps.
+Before each sub-step the forces are re-applied (pymunk resets them after every
+step); pymunk then moves every body with its current velocity, applies the
+forces and solves the contacts.  After the step every body's speed is clamped
+to its v_max, which is exact (a ``velocity_func`` clamp is not: the contact
+solver runs after it).  All
+bodies are read and written at once through :mod:`pymunk.batch`; the mapping
+from the space's body order to evader/herder indices is fixed by body id at
+:meth:`PhysicsWorld.reset`.
+
+The behaviour model is evaluated once per control period and held
+(``model_rate = "period"``, the evaders' perception rate) or at every
+sub-step (``"substep"``, ``substeps`` times the cost of the O(m^2) model).
+
+The velocities the world reports are the mean velocities over the period,
+``(x(t + T) - x(t)) / T``, the same convention as the kinematic world.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import pymunk
+import pymunk.batch as pb
+
+from controllers.implicit import saturate
+
+from ..evaders import Herd
+from .base import World
+
+__all__ = ["PhysicsWorld", "EVADER", "HERDER", "WALL"]
+
+#: pymunk collision types of the three kinds of shape.
+EVADER, HERDER, WALL = 1, 2, 3
+
+_GET = pb.BodyFields.POSITION | pb.BodyFields.VELOCITY
+_SET = pb.BodyFields.VELOCITY | pb.BodyFields.FORCE
+_ARB = (pb.ArbiterFields.BODY_A_ID | pb.ArbiterFields.BODY_B_ID | pb.ArbiterFields.CONTACT_COUNT
+        | pb.ArbiterFields.TOTAL_IMPULSE | pb.ArbiterFields.DISTANCE_1)
+
+
+def drag_gain(response_time: float, h: float) -> float:
+    """``(1 - exp(-h/tau)) / h``: the drag factor of an exact relaxation over a step h [1/s].
+
+    Parameters
+    ----------
+    response_time : float
+        tau [s]; 0 gives ``1/h`` (full relaxation in one step).
+    h : float
+        Step [s].
+    """
+    if response_time <= 0.0:
+        return 1.0 / h
+    return -math.expm1(-h / response_time) / h
+
+
+class PhysicsWorld(World):
+    """Evaders and herders as pymunk bodies (see the module docstring).
+
+    Attributes (after :meth:`reset`)
+    --------------------------------
+    space : pymunk.Space
+        The simulated space.
+    herd : Herd
+        The evaders' behaviour models.
+    """
+
+    name = "physics"
+
+    # ----------------------------------------------------------------- set-up
+    def reset(self, evaders: np.ndarray, herders: np.ndarray, herd: Herd,
+              rng: np.random.Generator) -> None:
+        s, p = self.scenario, self.scenario.physics
+        self.herd = herd
+        m, n = len(evaders), len(herders)
+        self._m, self._n = m, n
+        self._h = s.dt / p.substeps
+        kinematic = p.herder_mode == "kinematic"
+
+        space = pymunk.Space()
+        space.iterations = 10
+        radii = [r for r in (p.evader_radius, p.herder_radius) if r > 0]
+        space.collision_slop = p.slop * min(radii) if radii else 0.0
+        self.space = space
+
+        bodies: list[pymunk.Body] = []
+        for xy in np.asarray(evaders, dtype=float):
+            b = pymunk.Body(p.evader_mass, math.inf)
+            b.position = (float(xy[0]), float(xy[1]))
+            space.add(b)
+            if p.evader_radius > 0:
+                c = pymunk.Circle(b, p.evader_radius)
+                c.friction, c.elasticity, c.collision_type = p.evader_friction, p.evader_elasticity, EVADER
+                space.add(c)
+            bodies.append(b)
+        for xy in np.asarray(herders, dtype=float):
+            if kinematic:
+                b = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+            else:
+                b = pymunk.Body(p.herder_mass, math.inf)
+            b.position = (float(xy[0]), float(xy[1]))
+            space.add(b)
+            if p.herder_radius > 0:
+                c = pymunk.Circle(b, p.herder_radius)
+                c.friction, c.elasticity, c.collision_type = p.evader_friction, 0.0, HERDER
+                space.add(c)
+            bodies.append(b)
+        segments = list(p.walls)
+        if p.arena:
+            ring = list(p.arena)
+            segments += list(zip(ring, ring[1:] + ring[:1]))
+        for a, b2 in segments:
+            w = pymunk.Segment(space.static_body, a, b2, p.wall_thickness)
+            w.friction, w.elasticity, w.collision_type = p.wall_friction, 0.0, WALL
+            space.add(w)
+
+        # The batch interface lists the bodies in the space's order (here: insertion
+        # order, then the static body); state is kept in that row order and mapped
+        # to evader/herder indices by body id.
+        ids = np.array([b.id for b in bodies], dtype=np.uintp)
+        buf = pb.Buffer()
+        pb.get_space_bodies(space, pb.BodyFields.BODY_ID, buf)
+        order = np.frombuffer(buf.int_buf(), dtype=np.uintp).copy()
+        row_of = {int(i): r for r, i in enumerate(order)}
+        rows = np.array([row_of[int(i)] for i in ids])
+        self._ev_rows, self._hd_rows = rows[:m], rows[m:]
+        R = len(order)
+        self._sorted_ids = np.sort(order)
+        self._sorted_rows = np.argsort(order)
+        self._bodies = bodies                             # keep the bodies alive
+
+        self._get = pb.Buffer()
+        self._set_arr = np.zeros((R, 4))
+        self._set = pb.Buffer()
+        self._set.set_float_buf(self._set_arr)
+        self._arb = pb.Buffer()
+
+        def per_row(evader_value: float, herder_value: float, other: float) -> np.ndarray:
+            out = np.full(R, other)
+            out[self._ev_rows], out[self._hd_rows] = evader_value, herder_value
+            return out
+
+        k_e, k_h = drag_gain(p.response_time, self._h), drag_gain(p.herder_response_time, self._h)
+        self._gain = per_row(p.evader_mass * k_e, 0.0 if kinematic else p.herder_mass * k_h, 0.0)
+        # zero response time: the velocity itself is imposed at every sub-step
+        self._impose = per_row(float(p.response_time == 0.0),
+                               float(kinematic or p.herder_response_time == 0.0), 0.0) > 0
+        self._gain[self._impose] = 0.0
+        self._vmax = per_row(s.herd.v_max, s.herders.v_max, np.inf)
+        # one extra entry at index -1 stands for a body that is not a disc (walls)
+        self._radius = np.append(per_row(p.evader_radius, p.herder_radius, np.nan), np.nan)
+        self._is_herder = np.append(per_row(0.0, 1.0, 0.0) > 0, False)
+
+        self._state = np.zeros((R, 4))                    # [x, y, vx, vy] per row
+        self._state[rows, :2] = np.concatenate([evaders, herders])
+        self._target = np.zeros((R, 2))
+        self._mean_vel = np.zeros((R, 2))
+        self._speed_max = np.zeros(R)
+        self._speed_max_unclamped = np.zeros(R)
+        self._settle()
+        self._stats = {"contacts_sum": 0, "contacts_max": 0, "samples": 0,
+                       "min_ratio": math.inf, "max_penetration": 0.0,
+                       "herder_impulse": 0.0, "herder_contacts_sum": 0}
+
+    def _max_penetration(self) -> float:
+        self._arb.clear()
+        pb.get_space_arbiters(self.space, _ARB, self._arb)
+        ints = np.frombuffer(self._arb.int_buf(), dtype=np.uintp).reshape(-1, 3)
+        dist = np.frombuffer(self._arb.float_buf()).reshape(-1, 3)[ints[:, 2] > 0, 2]
+        return float(-dist.min()) if len(dist) else 0.0
+
+    def _settle(self, max_steps: int = 500) -> None:
+        """Separate bodies that start overlapping (random initial positions can).
+
+        Steps the space with no forces and the velocities zeroed, with a strong
+        positional correction (half the overlap per step, no slop), until no
+        contact overlaps by more than half the slop.  Bodies that do not overlap stay
+        exactly where they are; the controller observes the settled state.
+        """
+        space, start = self.space, self._state[:, :2].copy()
+        self._settle_steps = 0
+        if space.shapes:
+            bias, slop = space.collision_bias, space.collision_slop
+            space.collision_bias, space.collision_slop = 0.5 ** (1.0 / self._h), 0.0
+            space.step(self._h)  # detects the initial contacts; zero velocities: nothing moves
+            while self._max_penetration() > 0.5 * slop and self._settle_steps < max_steps:
+                self._set_arr[:] = 0.0
+                pb.set_space_bodies(space, _SET, self._set)
+                space.step(self._h)
+                self._settle_steps += 1
+            space.collision_bias, space.collision_slop = bias, slop
+            self._set_arr[:] = 0.0
+            pb.set_space_bodies(space, _SET, self._set)
+            self._read()
+        self._state[:, 2:] = 0.0
+        shift = self._state[:, :2] - start
+        self._settle_shift = float(np.sqrt(np.einsum("ij,ij->i", shift, shift)).max(initial=0.0))
+
+    # ------------------------------------------------------------------- step
+    def _read(self) -> None:
+        """Positions and velocities of every body (one batch call)."""
+        self._get.clear()
+        pb.get_space_bodies(self.space, _GET, self._get)
+        np.copyto(self._state, np.frombuffer(self._get.float_buf()).reshape(self._state.shape))
+
+    def _write(self) -> None:
+        """Velocities and the drag/servo forces toward the targets (one batch call).
+
+        Bodies with a zero response time (and kinematic herders) get the target
+        as their velocity; the others keep theirs and feel the drag force.
+        """
+        vel = self._state[:, 2:]
+        np.copyto(vel, self._target, where=self._impose[:, None])
+        np.multiply(self._gain[:, None], self._target - vel, out=self._set_arr[:, 2:])
+        self._set_arr[:, :2] = vel
+        pb.set_space_bodies(self.space, _SET, self._set)
+
+    def _clamp(self) -> None:
+        """Clamp every speed to its v_max (exact: after the contact solver)."""
+        vel = self._state[:, 2:]
+        speed = np.sqrt(np.einsum("ij,ij->i", vel, vel))
+        np.maximum(self._speed_max_unclamped, speed, out=self._speed_max_unclamped)
+        scale = np.minimum(1.0, self._vmax / np.maximum(speed, 1e-300))
+        vel *= scale[:, None]
+        np.maximum(self._speed_max, speed * scale, out=self._speed_max)
+
+    def _contacts(self) -> None:
+        """Contact statistics of the last sub-step from pymunk's arbiters."""
+        self._arb.clear()
+        pb.get_space_arbiters(self.space, _ARB, self._arb)
+        st = self._stats
+        st["samples"] += 1
+        ints = np.frombuffer(self._arb.int_buf(), dtype=np.uintp).reshape(-1, 3)
+        live = ints[:, 2] > 0
+        count = int(np.count_nonzero(live))
+        if count == 0:
+            return
+        flt = np.frombuffer(self._arb.float_buf()).reshape(-1, 3)[live]
+        st["contacts_sum"] += count
+        st["contacts_max"] = max(st["contacts_max"], count)
+        dist = flt[:, 2]
+        st["max_penetration"] = max(st["max_penetration"], float(-dist.min()))
+        pair = ints[live, :2]
+        pos = np.minimum(np.searchsorted(self._sorted_ids, pair), len(self._sorted_ids) - 1)
+        row = np.where(self._sorted_ids[pos] == pair, self._sorted_rows[pos], -1)  # -1: not a disc
+        rsum = self._radius[row].sum(axis=1)              # NaN for walls
+        discs = np.isfinite(rsum)
+        if discs.any():
+            st["min_ratio"] = min(st["min_ratio"], float((1.0 + dist[discs] / rsum[discs]).min()))
+        on_herder = self._is_herder[row].any(axis=1)
+        if on_herder.any():
+            imp = flt[on_herder, :2]
+            st["herder_impulse"] += float(np.sqrt(np.einsum("ij,ij->i", imp, imp)).sum())
+            st["herder_contacts_sum"] += int(np.count_nonzero(on_herder))
+
+    def _model_velocity(self) -> np.ndarray:
+        x = self._state[self._ev_rows, :2]
+        u = self._state[self._hd_rows, :2]
+        return saturate(self.herd.velocity(x, u), self.scenario.herd.v_max)
+
+    def step(self, herder_velocity: np.ndarray) -> None:
+        s, p = self.scenario, self.scenario.physics
+        start = self._state[:, :2].copy()
+        self._target[self._hd_rows] = saturate(np.asarray(herder_velocity, dtype=float), s.herders.v_max)
+        for k in range(p.substeps):
+            if k == 0 or p.model_rate == "substep":
+                self._target[self._ev_rows] = self._model_velocity()
+            self._write()
+            self.space.step(self._h)
+            self._read()
+            self._clamp()
+            self._contacts()
+        # leave the bodies with their clamped velocities between periods
+        self._set_arr[:, :2] = self._state[:, 2:]
+        self._set_arr[:, 2:] = 0.0
+        pb.set_space_bodies(self.space, _SET, self._set)
+        self._mean_vel = (self._state[:, :2] - start) / s.dt
+
+    # ------------------------------------------------------------- observation
+    @property
+    def evaders(self) -> np.ndarray:
+        return self._state[self._ev_rows, :2]
+
+    @property
+    def herders(self) -> np.ndarray:
+        return self._state[self._hd_rows, :2]
+
+    @property
+    def evader_velocity(self) -> np.ndarray:
+        return self._mean_vel[self._ev_rows]
+
+    @property
+    def herder_velocity(self) -> np.ndarray:
+        return self._mean_vel[self._hd_rows]
+
+    @property
+    def bodies(self) -> tuple[list[pymunk.Body], list[pymunk.Body]]:
+        """The pymunk bodies of the evaders and of the herders (for inspection)."""
+        return self._bodies[:self._m], self._bodies[self._m:]
+
+    def stats(self) -> dict[str, Any]:
+        """Physics statistics of the run (sampled at every sub-step).
+
+        Returns
+        -------
+        dict
+            ``physics_contacts_mean`` / ``physics_contacts_max``: touching
+            contacts (walls included) per sub-step; ``physics_min_distance_ratio``:
+            the smallest centre distance of two touching discs over the sum of
+            their radii (None if no two discs ever touched; < 1 is overlap);
+            ``physics_max_penetration`` [m] (walls included);
+            ``physics_max_{evader,herder}_speed`` [m/s] after the clamp and
+            ``..._unclamped`` before it; ``physics_herder_impulse`` [N s]: the
+            sum of the contact impulses' norms on all herders;
+            ``physics_herder_contacts_mean`` per sub-step; ``physics_slop`` [m];
+            ``physics_settle_steps`` and ``physics_settle_shift`` [m]: the
+            sub-steps and largest displacement that separating initially
+            overlapping bodies took.
+        """
+        st = self._stats
+        n = max(st["samples"], 1)
+        return {
+            "physics_contacts_mean": st["contacts_sum"] / n,
+            "physics_contacts_max": st["contacts_max"],
+            "physics_min_distance_ratio": None if math.isinf(st["min_ratio"]) else st["min_ratio"],
+            "physics_max_penetration": st["max_penetration"],
+            "physics_max_evader_speed": float(self._speed_max[self._ev_rows].max(initial=0.0)),
+            "physics_max_herder_speed": float(self._speed_max[self._hd_rows].max(initial=0.0)),
+            "physics_max_evader_speed_unclamped":
+                float(self._speed_max_unclamped[self._ev_rows].max(initial=0.0)),
+            "physics_max_herder_speed_unclamped":
+                float(self._speed_max_unclamped[self._hd_rows].max(initial=0.0)),
+            "physics_herder_impulse": st["herder_impulse"],
+            "physics_herder_contacts_mean": st["herder_contacts_sum"] / n,
+            "physics_slop": self.space.collision_slop,
+            "physics_settle_steps": self._settle_steps,
+            "physics_settle_shift": self._settle_shift,
+            "physics_substeps": self.scenario.physics.substeps,
+            "physics_herder_mode": self.scenario.physics.herder_mode,
+        }
