@@ -11,6 +11,7 @@ key                       shape           meaning
 ``evaders``               [K, m, 2]       evader positions [m]
 ``herders``               [K, n, 2]       herder positions [m]
 ``herder_velocity``       [K, n, 2]       herder velocity over the next period [m/s]
+``herder_heading``        [K, n]          herder heading at t [rad]
 ``reference``             [K, 2]          x*(t) [m]
 ``reference_velocity``    [K, 2]          xdot*(t) [m/s]
 ``controlled``            [K, n]          controlled evaders, padded with -1
@@ -33,7 +34,7 @@ from .observation import Command, Observation
 
 __all__ = ["Recorder", "TRAJECTORY_KEYS"]
 
-TRAJECTORY_KEYS = ("t", "evaders", "herders", "herder_velocity", "reference",
+TRAJECTORY_KEYS = ("t", "evaders", "herders", "herder_velocity", "herder_heading", "reference",
                    "reference_velocity", "controlled", "centres", "hull_offsets",
                    "hull_vertices", "hull_labels", "evader_models")
 
@@ -69,6 +70,7 @@ class Recorder:
         self.evaders = self._allocate_evaders(k)
         self.herders = np.zeros((k, n, 2), dtype=dtype)
         self.herder_velocity = np.zeros((k, n, 2), dtype=dtype)
+        self.herder_heading = np.zeros((k, n), dtype=dtype)
         self.reference = np.zeros((k, 2))
         self.reference_velocity = np.zeros((k, 2))
         self.controlled = np.full((k, n), -1, dtype=np.int32)
@@ -90,12 +92,20 @@ class Recorder:
         return step % self.record_every == 0 or step == self.steps
 
     def record(self, obs: Observation, cmd: Command, herder_velocity: np.ndarray) -> None:
-        """Store one instant: what was observed, the assignment, the velocity applied."""
+        """Store one instant: what was observed, the assignment, the velocity applied.
+
+        The herders' headings come from the observation (the direction of
+        ``herder_velocity`` if it has none).
+        """
         k = self.size
         self.t[k] = obs.t
         self._store_evaders(k, obs.evaders)
         self.herders[k] = obs.herders
         self.herder_velocity[k] = herder_velocity
+        heading = obs.herder_heading
+        if heading is None:
+            heading = np.arctan2(herder_velocity[:, 1], herder_velocity[:, 0])
+        self.herder_heading[k] = heading
         self.reference[k] = obs.reference
         self.reference_velocity[k] = obs.reference_velocity
         a = cmd.assignment
@@ -118,6 +128,7 @@ class Recorder:
             "evaders": self.evaders[:k],
             "herders": self.herders[:k],
             "herder_velocity": self.herder_velocity[:k],
+            "herder_heading": self.herder_heading[:k],
             "reference": self.reference[:k],
             "reference_velocity": self.reference_velocity[:k],
             "controlled": self.controlled[:k],

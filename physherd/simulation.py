@@ -141,6 +141,7 @@ class Simulation:
             reference=self.reference.position(t),
             reference_velocity=self.reference.velocity(t),
             reference_acceleration=self.reference.acceleration(t),
+            herder_heading=self.world.herder_heading,
         )
 
     def act(self) -> Command:

@@ -15,10 +15,14 @@ before every sub-step and only contacts change it; with one sub-step per
 period and no contacts this is exactly the kinematic world's Euler step
 (bit for bit, a test checks it).
 
-Herders are dynamic discs driven by the same kind of servo force toward their
-commanded velocity ``sat(udot_i, v_max)`` (contacts with evaders and walls act
-on them), or kinematic bodies whose velocity is imposed (the ideal robot:
-infinite mass, so it pushes evaders aside and passes through walls).
+Herders are dynamic discs driven by the same kind of servo force toward the
+velocity their robot model (:mod:`physherd.robots`, ``[robot]``) makes of the
+command: ``sat(udot_i, v_max)`` for the paper's holonomic robot, re-evaluated
+at each sub-step (an acceleration ramp, a unicycle's turning heading); contacts
+with evaders and walls act on them.  Or they are kinematic bodies whose
+velocity is imposed (the ideal robot: infinite mass, so it pushes evaders aside
+and passes through walls).  After each sub-step the robot model removes what
+the robot cannot do: a unicycle's sideways velocity (its wheels do not slide).
 
 One control period T is ``physics.substeps`` pymunk steps of h = T / substeps.
 Before each sub-step the forces are re-applied (pymunk resets them after every
@@ -50,6 +54,7 @@ import pymunk.batch as pb
 from controllers.implicit import saturate
 
 from ..evaders import Herd
+from ..robots import initial_headings, make_robot
 from .base import World
 
 __all__ = ["PhysicsWorld", "EVADER", "HERDER", "WALL"]
@@ -100,6 +105,8 @@ class PhysicsWorld(World):
         self._m, self._n = m, n
         self._h = s.dt / p.substeps
         kinematic = p.herder_mode == "kinematic"
+        self.robot = make_robot(s)
+        self.robot.reset(initial_headings(np.asarray(herders, dtype=float), s.herders.center))
 
         space = pymunk.Space()
         space.iterations = 10
@@ -285,14 +292,17 @@ class PhysicsWorld(World):
     def step(self, herder_velocity: np.ndarray) -> None:
         s, p = self.scenario, self.scenario.physics
         start = self._state[:, :2].copy()
-        self._target[self._hd_rows] = saturate(np.asarray(herder_velocity, dtype=float), s.herders.v_max)
+        self.robot.track(herder_velocity)
         for k in range(p.substeps):
             if k == 0 or p.model_rate == "substep":
                 self._target[self._ev_rows] = self._model_velocity()
+            self._target[self._hd_rows] = self.robot.velocity_at((k + 0.5) / p.substeps)
             self._write()
             self.space.step(self._h)
             self._read()
             self._clamp()
+            hv = self._state[self._hd_rows, 2:]
+            self._state[self._hd_rows, 2:] = self.robot.constrain(hv, (k + 1.0) / p.substeps)
             self._contacts()
         # leave the bodies with their clamped velocities between periods
         self._set_arr[:, :2] = self._state[:, 2:]
@@ -316,6 +326,10 @@ class PhysicsWorld(World):
     @property
     def herder_velocity(self) -> np.ndarray:
         return self._mean_vel[self._hd_rows]
+
+    @property
+    def herder_heading(self) -> np.ndarray:
+        return self.robot.heading
 
     @property
     def bodies(self) -> tuple[list[pymunk.Body], list[pymunk.Body]]:
