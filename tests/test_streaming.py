@@ -40,17 +40,23 @@ def test_streaming_recorder_keeps_no_evader_array(tmp_path):
 
 
 def test_stopped_run_streams_what_it_has(tmp_path):
-    calls = {"n": 0}
+    def stopper():
+        calls = {"n": 0}
 
-    def stop():
-        calls["n"] += 1
-        return calls["n"] > 10
+        def stop():
+            calls["n"] += 1
+            return calls["n"] > 10
 
-    r = run_to_folder(small(), tmp_path, stream=True, should_stop=stop)
-    assert not r.complete
-    with np.load(tmp_path / "trajectory.npz") as z:
-        assert z["evaders"].shape == (11, 25, 2) and not bool(z["complete"])
-        assert np.isfinite(z["evaders"]).all()
+        return stop
+
+    a = run_to_folder(small(), tmp_path / "mem", should_stop=stopper())
+    b = run_to_folder(small(), tmp_path / "str", stream=True, should_stop=stopper())
+    assert not a.complete and not b.complete
+    with np.load(tmp_path / "mem" / "trajectory.npz") as za, \
+            np.load(tmp_path / "str" / "trajectory.npz") as zb:
+        assert 0 < len(zb["t"]) < small().steps and not bool(zb["complete"])
+        for key in za.files:
+            np.testing.assert_array_equal(za[key], zb[key], err_msg=key)
 
 
 def test_cli_stream_flag(tmp_path):
