@@ -73,3 +73,11 @@ def test_gains_command_prints_analysis():
     assert "holds" in r.stdout and "settling time" in r.stdout and "1-HT = -1" in r.stdout
     r = run_cli("gains", "--gain-F", "0.1", "--gain-H", "1", "--json")
     assert r.returncode == 1 and json.loads(r.stdout)["condition"]["stable"] is False
+
+
+@pytest.mark.parametrize("first", ["controllers", "physherd", "physherd.evaders", "controllers.implicit"])
+def test_packages_import_in_any_order(first):
+    code = f"import {first}; import controllers, physherd; print(physherd.Simulation.__name__)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "Simulation"
