@@ -26,8 +26,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .assignment import Assignment, DynamicAssignment, _kmeans, convex_hull_vertices, \
-    furthest_per_cluster
+from .assignment import Assignment, DynamicAssignment, convex_hull_vertices, furthest_per_cluster
+from .kmeans import kmeans as kmeans_centres
 
 __all__ = ["ASSIGNMENTS", "ConsistentAssignment", "OutlierAssignment", "make_assignment"]
 
@@ -76,6 +76,8 @@ class ConsistentAssignment:
         KMeans restarts of the cold start (first period, or when p changes).
     iterations : int
         Lloyd iterations per period from the warm start.
+    kmeans : {"sklearn", "numpy"}
+        KMeans implementation of the cold start (:mod:`controllers.kmeans`).
     hysteresis : float
         A cluster keeps last period's controlled evader while that evader is
         still one of its hull vertices and at least this fraction of the
@@ -91,10 +93,11 @@ class ConsistentAssignment:
         The evaders controlled in the last period.
     """
 
-    def __init__(self, n_herders: int, n_init: int = 1, iterations: int = 10,
-                 hysteresis: float = 0.9) -> None:
+    def __init__(self, n_herders: int, n_init: int = 1, kmeans: str = "sklearn",
+                 iterations: int = 10, hysteresis: float = 0.9) -> None:
         self.n_herders = n_herders
         self.n_init = n_init
+        self.kmeans = kmeans
         self.iterations = iterations
         self.hysteresis = hysteresis
         self.centres_: np.ndarray | None = None
@@ -117,7 +120,10 @@ class ConsistentAssignment:
             start = self.centres_ + (centroid - self.centroid_)
             labels, centres = _lloyd(pts, start, self.iterations)
         else:
-            labels, centres = _kmeans(pts, p, self.n_init, int(rng.integers(2**31 - 1)))
+            seed = int(rng.integers(2**31 - 1))
+            centres = kmeans_centres(pts, p, self.n_init, seed, self.kmeans)
+            d2 = ((pts[:, None, :] - centres[None, :, :]) ** 2).sum(axis=2)
+            labels = np.argmin(d2, axis=1)
         self.centres_, self.centroid_ = centres, centroid
         rows = self._keep_previous(hull, pts, labels, centres,
                                    furthest_per_cluster(pts, labels, centres))
@@ -151,6 +157,8 @@ class OutlierAssignment(DynamicAssignment):
         n, the upper bound on the clusters p.
     n_init : int
         KMeans restarts (scikit-learn ``n_init``).
+    kmeans : {"sklearn", "numpy"}
+        KMeans implementation (:mod:`controllers.kmeans`).
     """
 
     def assign(self, x: np.ndarray, rng: np.random.Generator) -> Assignment:
@@ -171,7 +179,8 @@ ASSIGNMENTS = {"paper": DynamicAssignment, "consistent": ConsistentAssignment,
                "outlier": OutlierAssignment}
 
 
-def make_assignment(name: str, n_herders: int, n_init: int = 1
+def make_assignment(name: str, n_herders: int, n_init: int = 1, kmeans: str = "sklearn"
                     ) -> DynamicAssignment | ConsistentAssignment | OutlierAssignment:
-    """The assignment method ``name`` (one of :data:`ASSIGNMENTS`) for ``n_herders``."""
-    return ASSIGNMENTS[name](n_herders, n_init)
+    """The assignment method ``name`` (one of :data:`ASSIGNMENTS`) for ``n_herders``,
+    clustering with the KMeans implementation ``kmeans``."""
+    return ASSIGNMENTS[name](n_herders, n_init, kmeans)

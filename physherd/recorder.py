@@ -65,7 +65,9 @@ class Recorder:
         self.steps = steps
         n = n_herders
         self.t = np.zeros(k)
-        self.evaders = np.zeros((k, n_evaders, 2), dtype=dtype)
+        self.n_evaders = n_evaders
+        self.dtype = np.dtype(dtype)
+        self.evaders = self._allocate_evaders(k)
         self.herders = np.zeros((k, n, 2), dtype=dtype)
         self.herder_velocity = np.zeros((k, n, 2), dtype=dtype)
         self.herder_heading = np.zeros((k, n), dtype=dtype)
@@ -77,6 +79,13 @@ class Recorder:
         self._hull: list[np.ndarray] = []
         self._labels: list[np.ndarray] = []
         self.size = 0
+
+    def _allocate_evaders(self, capacity: int) -> np.ndarray:
+        """Storage of the [K, m, 2] positions (in memory here; streamed by subclasses)."""
+        return np.zeros((capacity, self.n_evaders, 2), dtype=self.dtype)
+
+    def _store_evaders(self, k: int, x: np.ndarray) -> None:
+        self.evaders[k] = x
 
     def wants(self, step: int) -> bool:
         """Whether the instant after ``step`` periods is recorded."""
@@ -90,7 +99,7 @@ class Recorder:
         """
         k = self.size
         self.t[k] = obs.t
-        self.evaders[k] = obs.evaders
+        self._store_evaders(k, obs.evaders)
         self.herders[k] = obs.herders
         self.herder_velocity[k] = herder_velocity
         heading = obs.herder_heading

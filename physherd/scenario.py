@@ -269,6 +269,11 @@ class ControllerSpec:
         ``"consistent"`` (warm-started, temporally consistent clustering) or
         ``"outlier"`` (per cluster the vertex furthest from the herd's
         centroid); see :mod:`controllers.assignment_variants`.
+    kmeans : {"sklearn", "numpy"}
+        KMeans implementation of the assignment (:mod:`controllers.kmeans`):
+        ``"sklearn"``, the reference, or ``"numpy"``, the same algorithm
+        without scikit-learn's per-call overhead (equal up to rounding ties;
+        docs/performance.md).
     """
 
     F: float = 0.25
@@ -278,6 +283,7 @@ class ControllerSpec:
     feedforward: bool = False
     kmeans_n_init: int = 1
     assignment: str = "paper"
+    kmeans: str = "sklearn"
 
     def __post_init__(self) -> None:
         _set(self, "F", _finite("controller.F", self.F, positive=True))
@@ -288,6 +294,7 @@ class ControllerSpec:
             raise ConfigError(f"controller.feedforward must be true or false, got {self.feedforward!r}")
         _set(self, "kmeans_n_init", _integer("controller.kmeans_n_init", self.kmeans_n_init, minimum=1))
         _set(self, "assignment", _choice("controller.assignment", self.assignment, ASSIGNMENTS))
+        _set(self, "kmeans", _choice("controller.kmeans", self.kmeans, ("sklearn", "numpy")))
 
 
 @dataclass(frozen=True)
