@@ -77,3 +77,17 @@ def test_reference_is_continuous_and_differentiates_correctly():
         np.testing.assert_allclose((r.velocity(t + h) - r.velocity(t - h)) / (2 * h), r.acceleration(t),
                                    rtol=1e-5, atol=1e-9)
     np.testing.assert_allclose(r.velocity(200.0), [-0.2, 0.5 * np.cos(20.0)])
+
+
+def test_readme_scenario_example_loads(tmp_path):
+    """The README's scenario file is valid and means what it says."""
+    import re
+    from pathlib import Path
+
+    text = (Path(__file__).parent.parent / "README.md").read_text()
+    block = re.search(r"```toml\n(.*?)```", text, re.S).group(1)
+    f = tmp_path / "readme.toml"
+    f.write_text(block)
+    s = load_scenario(f)
+    assert s.backend == "physics" and s.herd.model == "mix" and s.herd.count == 100
+    assert s.robot.model == "holonomic" and s.physics.substeps == 10
