@@ -54,7 +54,7 @@ import pymunk.batch as pb
 from controllers.implicit import saturate
 
 from ..evaders import Herd
-from ..robots import initial_headings, make_robot
+from ..robots import RobotModel, initial_headings, make_robot
 from .base import World
 
 __all__ = ["PhysicsWorld", "EVADER", "HERDER", "WALL"]
@@ -106,6 +106,7 @@ class PhysicsWorld(World):
         self._h = s.dt / p.substeps
         kinematic = p.herder_mode == "kinematic"
         self.robot = make_robot(s)
+        self._constrained = type(self.robot).constrain is not RobotModel.constrain
         self.robot.reset(initial_headings(np.asarray(herders, dtype=float), s.herders.center))
 
         space = pymunk.Space()
@@ -301,8 +302,9 @@ class PhysicsWorld(World):
             self.space.step(self._h)
             self._read()
             self._clamp()
-            hv = self._state[self._hd_rows, 2:]
-            self._state[self._hd_rows, 2:] = self.robot.constrain(hv, (k + 1.0) / p.substeps)
+            if self._constrained:
+                hv = self._state[self._hd_rows, 2:]
+                self._state[self._hd_rows, 2:] = self.robot.constrain(hv, (k + 1.0) / p.substeps)
             self._contacts()
         # leave the bodies with their clamped velocities between periods
         self._set_arr[:, :2] = self._state[:, 2:]
