@@ -46,6 +46,8 @@ CONTROLLER_MODELS = ("reduced", "full")
 ROBOT_MODELS = ("holonomic", "unicycle")
 HERDER_MODES = ("dynamic", "kinematic")
 MODEL_RATES = ("period", "substep")
+#: Dynamic-assignment methods (controllers.assignment_variants.ASSIGNMENTS).
+ASSIGNMENTS = ("paper", "consistent", "outlier")
 #: Upper bound on the number of control periods of a run (duration / dt).
 MAX_STEPS = 10**9
 
@@ -262,6 +264,11 @@ class ControllerSpec:
         Add the reference's explicit time derivative (F xdot* + xddot*) to dh/dt.
     kmeans_n_init : int
         KMeans restarts per assignment (scikit-learn ``n_init``).
+    assignment : {"paper", "consistent", "outlier"}
+        Dynamic-assignment method: ``"paper"`` (Algorithm 1 as published),
+        ``"consistent"`` (warm-started, temporally consistent clustering) or
+        ``"outlier"`` (per cluster the vertex furthest from the herd's
+        centroid); see :mod:`controllers.assignment_variants`.
     kmeans : {"sklearn", "numpy"}
         KMeans implementation of the assignment (:mod:`controllers.kmeans`):
         ``"sklearn"``, the reference, or ``"numpy"``, the same algorithm
@@ -275,6 +282,7 @@ class ControllerSpec:
     model: str = "reduced"
     feedforward: bool = False
     kmeans_n_init: int = 1
+    assignment: str = "paper"
     kmeans: str = "sklearn"
 
     def __post_init__(self) -> None:
@@ -285,6 +293,7 @@ class ControllerSpec:
         if not isinstance(self.feedforward, bool):
             raise ConfigError(f"controller.feedforward must be true or false, got {self.feedforward!r}")
         _set(self, "kmeans_n_init", _integer("controller.kmeans_n_init", self.kmeans_n_init, minimum=1))
+        _set(self, "assignment", _choice("controller.assignment", self.assignment, ASSIGNMENTS))
         _set(self, "kmeans", _choice("controller.kmeans", self.kmeans, ("sklearn", "numpy")))
 
 

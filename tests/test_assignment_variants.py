@@ -1,0 +1,89 @@
+"""The temporally consistent assignment (controller.assignment = "consistent")."""
+
+import numpy as np
+import pytest
+
+from controllers.assignment import DynamicAssignment
+from controllers.assignment_variants import ConsistentAssignment, _lloyd, make_assignment
+from controllers.herding import HerdingController
+from physherd.errors import ConfigError
+from physherd.scenario import ControllerSpec, Scenario
+from physherd.simulation import Simulation
+
+
+def herd(seed, m=80):
+    return np.random.default_rng(seed).normal(0.0, 10.0, (m, 2))
+
+
+def test_first_call_is_the_papers_assignment():
+    x = herd(1)
+    a = ConsistentAssignment(4).assign(x, np.random.default_rng(7))
+    b = DynamicAssignment(4).assign(x, np.random.default_rng(7))
+    assert np.array_equal(a.controlled, b.controlled) and np.allclose(a.centres, b.centres)
+
+
+def test_warm_start_is_stable_under_translation_and_small_motion():
+    x = herd(2)
+    ca = ConsistentAssignment(3)
+    rng = np.random.default_rng(0)
+    first = ca.assign(x, rng)
+    state = rng.bit_generator.state
+    moved = x + np.array([5.0, -3.0]) + 1e-3 * np.random.default_rng(9).standard_normal(x.shape)
+    for _ in range(5):
+        again = ca.assign(moved, rng)
+        assert np.array_equal(np.sort(again.controlled), np.sort(first.controlled))
+    assert rng.bit_generator.state == state  # warm periods draw nothing from the run's rng
+
+
+def test_lloyd_converges_to_kmeans_fixed_point_and_reseeds_empty_clusters():
+    pts = np.array([[0.0, 0.0], [0.0, 1.0], [10.0, 0.0], [10.0, 1.0]])
+    labels, c = _lloyd(pts, np.array([[1.0, 0.0], [9.0, 0.0]]), 20)
+    assert labels.tolist() == [0, 0, 1, 1] and np.allclose(c, [[0, 0.5], [10, 0.5]])
+    labels, c = _lloyd(pts, np.array([[0.0, 0.5], [100.0, 100.0]]), 20)
+    assert sorted(np.bincount(labels, minlength=2)) == [2, 2]  # the empty one was re-seeded
+
+
+def test_scenario_selects_the_method_and_rejects_unknown():
+    assert isinstance(make_assignment("paper", 3), DynamicAssignment)
+    ctl = HerdingController(ControllerSpec(assignment="consistent"), 3, 4.0)
+    assert isinstance(ctl.assignment, ConsistentAssignment)
+    assert ControllerSpec().assignment == "paper"
+    with pytest.raises(ConfigError, match="controller.assignment must be one of"):
+        ControllerSpec(assignment="greedy")
+
+
+def test_consistent_runs_are_deterministic_and_differ_from_the_paper():
+    s = Scenario(duration=6.0, backend="kinematic").replace({"herd.count": 60, "herders.count": 3,
+                                        "controller.assignment": "consistent"})
+    a, b = Simulation(s).run().metrics, Simulation(s).run().metrics
+    assert a["L_mu"] == b["L_mu"] and a["L_sigma"] == b["L_sigma"]
+    p = Simulation(s.replace({"controller.assignment": "paper"})).run().metrics
+    assert p["L_mu"] != a["L_mu"]
+
+
+def test_hysteresis_keeps_a_nearly_furthest_controlled_evader():
+    pts = np.array([[1.0, 0.0], [0.0, 0.95], [-0.5, 0.0], [0.0, -0.2]])
+    hull, labels, centres = np.arange(4), np.zeros(4, dtype=int), np.zeros((1, 2))
+    furthest = np.array([0])
+    ca = ConsistentAssignment(1)
+    ca.controlled_ = np.array([1])   # 0.95 of the furthest distance: kept
+    assert ca._keep_previous(hull, pts, labels, centres, furthest).tolist() == [1]
+    ca.controlled_ = np.array([2])   # 0.5 of it: Eq. 13's furthest vertex instead
+    assert ca._keep_previous(hull, pts, labels, centres, furthest).tolist() == [0]
+    ca.controlled_, ca.hysteresis = np.array([1]), 1.0
+    assert ca._keep_previous(hull, pts, labels, centres, furthest).tolist() == [0]
+
+
+def test_outlier_controls_the_vertex_furthest_from_the_herd_centroid():
+    from controllers.assignment_variants import OutlierAssignment
+
+    x = herd(3, m=120)
+    r1, r2 = np.random.default_rng(5), np.random.default_rng(5)
+    o = OutlierAssignment(3).assign(x, r1)
+    p = DynamicAssignment(3).assign(x, r2)
+    assert np.array_equal(o.hull, p.hull) and np.array_equal(o.labels, p.labels)
+    assert r1.bit_generator.state == r2.bit_generator.state  # same draws as the paper's
+    dist = np.linalg.norm(x[o.hull] - x.mean(axis=0), axis=1)
+    expected = [o.hull[o.labels == k][np.argmax(dist[o.labels == k])] for k in range(3)]
+    assert o.controlled.tolist() == expected
+    assert ControllerSpec(assignment="outlier").assignment == "outlier"
