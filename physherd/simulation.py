@@ -141,16 +141,20 @@ class Simulation:
         """Simulated time [s] (``step_count * dt``, not accumulated)."""
         return self.step_count * self.scenario.dt
 
-    def _observe(self) -> Observation:
+    def _observe(self, state: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+                 ) -> Observation:
+        """The observation now; ``state`` = (evaders, herders, headings) already read."""
         t = self.time
+        ev, hd, heading = state if state is not None else (
+            self.world.evaders, self.world.herders, self.world.herder_heading)
         return Observation(
             t=t,
-            evaders=self.world.evaders,
-            herders=self.world.herders,
+            evaders=ev,
+            herders=hd,
             reference=self.reference.position(t),
             reference_velocity=self.reference.velocity(t),
             reference_acceleration=self.reference.acceleration(t),
-            herder_heading=self.world.herder_heading,
+            herder_heading=heading,
         )
 
     def act(self) -> Command:
@@ -221,6 +225,7 @@ class Simulation:
             except (ArithmeticError, np.linalg.LinAlgError) as exc:
                 stopped_by, error = "watchdog", f"controller failed at t = {obs.t:.2f} s: {exc!r}"
                 break
+            state = None  # the world's state after the step, read once
             if not last and dog.check(obs.t, herder_command=cmd.velocity):
                 try:
                     self.world.step(cmd.velocity)
@@ -228,10 +233,10 @@ class Simulation:
                     dog.reason = f"world step failed at t = {obs.t:.2f} s: {exc!r}"
                 else:
                     nvu, nvx = self.world.herder_velocity, self.world.evader_velocity
+                    state = (self.world.evaders, self.world.herders, self.world.herder_heading)
                     if dog.check((k + 1) * s.dt, evader_velocity=nvx, herder_velocity=nvu,
-                                 herder_heading=self.world.herder_heading,
-                                 evader_positions=self.world.evaders,
-                                 herder_positions=self.world.herders):
+                                 herder_heading=state[2], evader_positions=state[0],
+                                 herder_positions=state[1]):
                         vu, vx = nvu, nvx
             if dog.reason is not None:
                 stopped_by, error = "watchdog", dog.reason
@@ -246,7 +251,7 @@ class Simulation:
                 break
             self.step_count += 1
             k += 1
-            obs = self.observation = self._observe()
+            obs = self.observation = self._observe(state)
             stop = should_stop() if should_stop is not None else False
             if stop:
                 cause = f"interrupted by {stop}" if isinstance(stop, str) else "stopped"
