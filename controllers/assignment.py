@@ -2,7 +2,8 @@
 
 Each control period: the convex hull of the herd (Eq. 11, Quickhull via
 :class:`scipy.spatial.ConvexHull`), KMeans with ``p = min(|C|, n)`` clusters
-over the hull vertices C (Eq. 12, :class:`sklearn.cluster.KMeans`), each
+over the hull vertices C (Eq. 12, scikit-learn's KMeans algorithm,
+:mod:`controllers.kmeans`), each
 vertex in its nearest centre's cluster, and per cluster the vertex furthest
 from its centre (Eq. 13).  Those p evaders are the ones Implicit Control
 steers directly.
@@ -19,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
-from .kmeans import KMEANS_BACKENDS, kmeans
+from .kmeans import DEFAULT_KMEANS, KMEANS_BACKENDS, kmeans
 
 __all__ = ["Assignment", "DynamicAssignment", "convex_hull_vertices", "furthest_per_cluster"]
 
@@ -96,12 +97,12 @@ class DynamicAssignment:
     n_init : int
         KMeans restarts (scikit-learn ``n_init``).
     kmeans : {"sklearn", "numpy"}
-        KMeans implementation (:mod:`controllers.kmeans`): scikit-learn's,
-        the reference, or the same algorithm in numpy (faster on a few
-        dozen points, equal up to rounding ties).
+        KMeans implementation (:mod:`controllers.kmeans`): scikit-learn's
+        own, the reference, or the same algorithm in numpy (the default:
+        faster on a few dozen points, equal up to rounding ties).
     """
 
-    def __init__(self, n_herders: int, n_init: int = 1, kmeans: str = "sklearn") -> None:
+    def __init__(self, n_herders: int, n_init: int = 1, kmeans: str = DEFAULT_KMEANS) -> None:
         if kmeans not in KMEANS_BACKENDS:
             from physherd.errors import ConfigError  # (physherd imports this package)
 

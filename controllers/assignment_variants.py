@@ -27,6 +27,7 @@ from __future__ import annotations
 import numpy as np
 
 from .assignment import Assignment, DynamicAssignment, convex_hull_vertices, furthest_per_cluster
+from .kmeans import DEFAULT_KMEANS
 from .kmeans import kmeans as kmeans_centres
 
 __all__ = ["ASSIGNMENTS", "ConsistentAssignment", "OutlierAssignment", "make_assignment"]
@@ -93,7 +94,7 @@ class ConsistentAssignment:
         The evaders controlled in the last period.
     """
 
-    def __init__(self, n_herders: int, n_init: int = 1, kmeans: str = "sklearn",
+    def __init__(self, n_herders: int, n_init: int = 1, kmeans: str = DEFAULT_KMEANS,
                  iterations: int = 10, hysteresis: float = 0.9) -> None:
         self.n_herders = n_herders
         self.n_init = n_init
@@ -179,7 +180,7 @@ ASSIGNMENTS = {"paper": DynamicAssignment, "consistent": ConsistentAssignment,
                "outlier": OutlierAssignment}
 
 
-def make_assignment(name: str, n_herders: int, n_init: int = 1, kmeans: str = "sklearn"
+def make_assignment(name: str, n_herders: int, n_init: int = 1, kmeans: str = DEFAULT_KMEANS
                     ) -> DynamicAssignment | ConsistentAssignment | OutlierAssignment:
     """The assignment method ``name`` (one of :data:`ASSIGNMENTS`) for ``n_herders``,
     clustering with the KMeans implementation ``kmeans``."""

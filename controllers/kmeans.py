@@ -1,11 +1,14 @@
-"""KMeans for the few hull vertices of Eq. 12: scikit-learn's, or the same algorithm in numpy.
+"""KMeans for the few hull vertices of Eq. 12: scikit-learn's algorithm, in numpy or scikit-learn.
 
 scikit-learn's :class:`~sklearn.cluster.KMeans` is the reference (the
-authors' choice) and the default.  On a few dozen points its per-call
-overhead (input validation, thread-pool queries) is about 0.7 ms
-single-threaded, a large part of a control period for m in the hundreds.
+authors' choice).  On a few dozen points its per-call overhead (input
+validation, thread-pool queries) is about 0.7 ms single-threaded, a large
+part of a control period for m in the hundreds, so the default
+(:data:`DEFAULT_KMEANS`) is :func:`lloyd_kmeans`, the same algorithm without
+that overhead, checked against scikit-learn's result bit for bit (tests,
+docs/performance.md); ``controller.kmeans = "sklearn"`` calls scikit-learn.
 
-:func:`lloyd_kmeans` is the same method in plain numpy: greedy k-means++
+:func:`lloyd_kmeans` is scikit-learn's method in plain numpy: greedy k-means++
 seeding with ``2 + floor(ln k)`` local trials per centre, drawn from
 :class:`numpy.random.RandomState` seeded like scikit-learn's
 ``random_state`` (the same draws in the same order), on mean-centred data;
@@ -15,8 +18,8 @@ centre shift is at most ``1e-4`` times the mean per-axis variance, at most
 ``n_init`` restarts keep the lowest inertia.  Distances are computed as
 scikit-learn does (``|x|^2 - 2 x.c + |c|^2`` with the same matrix shapes),
 but its compiled Lloyd step may round differently, so a tie within rounding
-may break the other way.  docs/performance.md gives the measured agreement and its effect on the
-metrics; choose it with ``controller.kmeans = "numpy"``.
+may break the other way; docs/performance.md gives the measured agreement
+(none has occurred) and its effect on the metrics.
 """
 
 from __future__ import annotations
@@ -26,10 +29,13 @@ import warnings
 
 import numpy as np
 
-__all__ = ["KMEANS_BACKENDS", "kmeans", "lloyd_kmeans", "sklearn_kmeans"]
+__all__ = ["DEFAULT_KMEANS", "KMEANS_BACKENDS", "kmeans", "lloyd_kmeans", "sklearn_kmeans"]
 
 #: ``controller.kmeans`` choices.
 KMEANS_BACKENDS = ("sklearn", "numpy")
+
+#: The default ``controller.kmeans``: scikit-learn's algorithm in numpy.
+DEFAULT_KMEANS = "numpy"
 
 
 def sklearn_kmeans(pts: np.ndarray, k: int, n_init: int, seed: int) -> np.ndarray:
@@ -185,7 +191,7 @@ def _random_state(seed: int) -> np.random.RandomState:
 _BACKENDS = {"sklearn": sklearn_kmeans, "numpy": lloyd_kmeans}
 
 
-def kmeans(pts: np.ndarray, k: int, n_init: int, seed: int, backend: str = "sklearn"
+def kmeans(pts: np.ndarray, k: int, n_init: int, seed: int, backend: str = DEFAULT_KMEANS
            ) -> np.ndarray:
     """KMeans centres of ``pts`` with the chosen implementation (:data:`KMEANS_BACKENDS`)."""
     return _BACKENDS[backend](pts, k, n_init, seed)

@@ -271,9 +271,9 @@ class ControllerSpec:
         centroid); see :mod:`controllers.assignment_variants`.
     kmeans : {"sklearn", "numpy"}
         KMeans implementation of the assignment (:mod:`controllers.kmeans`):
-        ``"sklearn"``, the reference, or ``"numpy"``, the same algorithm
-        without scikit-learn's per-call overhead (equal up to rounding ties;
-        docs/performance.md).
+        ``"numpy"`` (the default), scikit-learn's algorithm without its
+        per-call overhead, or ``"sklearn"``, scikit-learn's own (the
+        reference; equal up to rounding ties, none seen: docs/performance.md).
     """
 
     F: float = 0.25
@@ -283,7 +283,7 @@ class ControllerSpec:
     feedforward: bool = False
     kmeans_n_init: int = 1
     assignment: str = "paper"
-    kmeans: str = "sklearn"
+    kmeans: str = "numpy"
 
     def __post_init__(self) -> None:
         _set(self, "F", _finite("controller.F", self.F, positive=True))

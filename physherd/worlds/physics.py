@@ -157,8 +157,6 @@ class PhysicsWorld(World):
         rows = np.array([row_of[int(i)] for i in ids])
         self._ev_rows, self._hd_rows = rows[:m], rows[m:]
         R = len(order)
-        self._sorted_ids = np.sort(order)
-        self._sorted_rows = np.argsort(order)
         self._bodies = bodies                             # keep the bodies alive
 
         self._get = pb.Buffer()
@@ -178,17 +176,28 @@ class PhysicsWorld(World):
         self._impose = per_row(float(p.response_time == 0.0),
                                float(kinematic or p.herder_response_time == 0.0), 0.0) > 0
         self._gain[self._impose] = 0.0
+        self._gain2 = np.repeat(self._gain[:, None], 2, axis=1)
+        self._impose2 = np.repeat(self._impose[:, None], 2, axis=1)
+        self._any_impose = bool(self._impose.any())
+        self._diff = np.zeros((R, 2))
         self._vmax = per_row(s.herd.v_max, s.herders.v_max, np.inf)
-        # one extra entry at index -1 stands for a body that is not a disc (walls)
-        self._radius = np.append(per_row(p.evader_radius, p.herder_radius, np.nan), np.nan)
-        self._is_herder = np.append(per_row(0.0, 1.0, 0.0) > 0, False)
+        self._vmax2_low = self._vmax ** 2 * (1.0 - 1e-12)
+        # contact statistics: herder and wall bodies by id; the radii sum of a
+        # touching pair by [a is a herder, b is a herder]
+        self._herder_ids_sorted = np.sort(ids[m:]) if n else np.zeros(1, dtype=np.uintp)
+        self._walls = bool(segments)
+        # (only read when there are walls: reading space.static_body creates it)
+        self._static_id = np.uintp(space.static_body.id if segments else 0)
+        r_e, r_h = p.evader_radius, p.herder_radius
+        self._radius_sum = np.array([[r_e + r_e, r_e + r_h], [r_h + r_e, r_h + r_h]])
+        self._equal_radii = r_e == r_h
 
         self._state = np.zeros((R, 4))                    # [x, y, vx, vy] per row
         self._state[rows, :2] = np.concatenate([evaders, herders])
         self._target = np.zeros((R, 2))
         self._mean_vel = np.zeros((R, 2))
-        self._speed_max = np.zeros(R)
-        self._speed_max_unclamped = np.zeros(R)
+        self._sq_max = np.zeros(R)                        # largest squared speeds
+        self._sq_max_unclamped = np.zeros(R)
         self._settle()
         self._stats = {"contacts_sum": 0, "contacts_max": 0, "samples": 0,
                        "min_ratio": math.inf, "max_penetration": 0.0,
@@ -242,22 +251,39 @@ class PhysicsWorld(World):
         as their velocity; the others keep theirs and feel the drag force.
         """
         vel = self._state[:, 2:]
-        np.copyto(vel, self._target, where=self._impose[:, None])
-        np.multiply(self._gain[:, None], self._target - vel, out=self._set_arr[:, 2:])
+        if self._any_impose:
+            np.copyto(vel, self._target, where=self._impose2)
+        np.subtract(self._target, vel, out=self._diff)
+        np.multiply(self._gain2, self._diff, out=self._set_arr[:, 2:])
         self._set_arr[:, :2] = vel
         pb.set_space_bodies(self.space, _SET, self._set)
 
     def _clamp(self) -> None:
-        """Clamp every speed to its v_max (exact: after the contact solver)."""
+        """Clamp every speed to its v_max (exact: after the contact solver).
+
+        Only the bodies whose squared speed is within a relative 1e-12 of
+        v_max^2 or above are rescaled (by ``min(1, v_max / |v|)``); every other
+        body's factor would be exactly 1.  The speed statistics are kept
+        squared (``sqrt`` is monotonic and correctly rounded, so the square
+        root of the largest square is the largest speed).
+        """
         vel = self._state[:, 2:]
-        speed = np.sqrt(np.einsum("ij,ij->i", vel, vel))
-        np.maximum(self._speed_max_unclamped, speed, out=self._speed_max_unclamped)
-        scale = np.minimum(1.0, self._vmax / np.maximum(speed, 1e-300))
-        vel *= scale[:, None]
-        np.maximum(self._speed_max, speed * scale, out=self._speed_max)
+        sq = np.einsum("ij,ij->i", vel, vel)
+        np.maximum(self._sq_max_unclamped, sq, out=self._sq_max_unclamped)
+        over = np.flatnonzero(sq > self._vmax2_low)
+        if len(over):
+            speed = np.sqrt(sq[over])
+            scale = np.minimum(1.0, self._vmax[over] / np.maximum(speed, 1e-300))
+            vel[over] *= scale[:, None]
+            sq[over] = np.square(speed * scale)
+        np.maximum(self._sq_max, sq, out=self._sq_max)
 
     def _contacts(self) -> None:
-        """Contact statistics of the last sub-step from pymunk's arbiters."""
+        """Contact statistics of the last sub-step from pymunk's arbiters.
+
+        A body is told apart by comparing its id with the n herder ids and the
+        static body's (walls): O(n) vectorised comparisons, no per-body lookup.
+        """
         self._arb.clear()
         pb.get_space_arbiters(self.space, _ARB, self._arb)
         st = self._stats
@@ -267,23 +293,41 @@ class PhysicsWorld(World):
         count = int(np.count_nonzero(live))
         if count == 0:
             return
-        flt = np.frombuffer(self._arb.float_buf()).reshape(-1, 3)[live]
+        flt = np.frombuffer(self._arb.float_buf()).reshape(-1, 3)
+        if count < len(ints):
+            ints, flt = ints[live], flt[live]
         st["contacts_sum"] += count
         st["contacts_max"] = max(st["contacts_max"], count)
         dist = flt[:, 2]
         st["max_penetration"] = max(st["max_penetration"], float(-dist.min()))
-        pair = ints[live, :2]
-        pos = np.minimum(np.searchsorted(self._sorted_ids, pair), len(self._sorted_ids) - 1)
-        row = np.where(self._sorted_ids[pos] == pair, self._sorted_rows[pos], -1)  # -1: not a disc
-        rsum = self._radius[row].sum(axis=1)              # NaN for walls
-        discs = np.isfinite(rsum)
-        if discs.any():
-            st["min_ratio"] = min(st["min_ratio"], float((1.0 + dist[discs] / rsum[discs]).min()))
-        on_herder = self._is_herder[row].any(axis=1)
-        if on_herder.any():
+        pair = ints[:, :2]
+        herder = self._is_herder_id(pair)
+        ha, hb = herder[:, 0], herder[:, 1]
+        on_herder = ha | hb
+        any_herder = bool(on_herder.any())
+        if self._walls:
+            discs = ~(pair == self._static_id).any(axis=1)
+            dist_d = dist[discs]
+        else:
+            discs, dist_d = None, dist
+        if len(dist_d):
+            if not any_herder or self._equal_radii:  # one sum for every pair of discs
+                rsum = self._radius_sum[0, 0]
+            else:
+                rsum = self._radius_sum[ha.view(np.int8), hb.view(np.int8)]
+                rsum = rsum if discs is None else rsum[discs]
+            st["min_ratio"] = min(st["min_ratio"], float((1.0 + dist_d / rsum).min()))
+        if any_herder:
             imp = flt[on_herder, :2]
             st["herder_impulse"] += float(np.sqrt(np.einsum("ij,ij->i", imp, imp)).sum())
             st["herder_contacts_sum"] += int(np.count_nonzero(on_herder))
+
+    def _is_herder_id(self, ids: np.ndarray) -> np.ndarray:
+        """True where a body id is a herder's (binary search in the n sorted herder ids)."""
+        hid = self._herder_ids_sorted
+        pos = np.searchsorted(hid, ids)
+        np.minimum(pos, len(hid) - 1, out=pos)
+        return hid[pos] == ids
 
     def _model_velocity(self) -> np.ndarray:
         x = self._state[self._ev_rows, :2]
@@ -359,17 +403,19 @@ class PhysicsWorld(World):
         """
         st = self._stats
         n = max(st["samples"], 1)
+
+        def top(sq: np.ndarray, rows: np.ndarray) -> float:
+            return math.sqrt(float(sq[rows].max(initial=0.0)))
+
         return {
             "physics_contacts_mean": st["contacts_sum"] / n,
             "physics_contacts_max": st["contacts_max"],
             "physics_min_distance_ratio": None if math.isinf(st["min_ratio"]) else st["min_ratio"],
             "physics_max_penetration": st["max_penetration"],
-            "physics_max_evader_speed": float(self._speed_max[self._ev_rows].max(initial=0.0)),
-            "physics_max_herder_speed": float(self._speed_max[self._hd_rows].max(initial=0.0)),
-            "physics_max_evader_speed_unclamped":
-                float(self._speed_max_unclamped[self._ev_rows].max(initial=0.0)),
-            "physics_max_herder_speed_unclamped":
-                float(self._speed_max_unclamped[self._hd_rows].max(initial=0.0)),
+            "physics_max_evader_speed": top(self._sq_max, self._ev_rows),
+            "physics_max_herder_speed": top(self._sq_max, self._hd_rows),
+            "physics_max_evader_speed_unclamped": top(self._sq_max_unclamped, self._ev_rows),
+            "physics_max_herder_speed_unclamped": top(self._sq_max_unclamped, self._hd_rows),
             "physics_herder_impulse": st["herder_impulse"],
             "physics_herder_contacts_mean": st["herder_contacts_sum"] / n,
             "physics_slop": self.space.collision_slop,
