@@ -281,8 +281,11 @@ class PhysicsWorld(World):
     def _contacts(self) -> None:
         """Contact statistics of the last sub-step from pymunk's arbiters.
 
-        A body is told apart by comparing its id with the n herder ids and the
-        static body's (walls): O(n) vectorised comparisons, no per-body lookup.
+        Herders and walls are told apart by body id (a binary search in the n
+        herder ids; a comparison with the static body's).  With one radii sum
+        for every touching pair (no herder in contact, or equal radii) the
+        smallest distance ratio is ``1 + min(d) / (r_a + r_b)``, as
+        ``1 + d / r`` is monotonic in d under rounding.
         """
         self._arb.clear()
         pb.get_space_arbiters(self.space, _ARB, self._arb)
@@ -299,24 +302,26 @@ class PhysicsWorld(World):
         st["contacts_sum"] += count
         st["contacts_max"] = max(st["contacts_max"], count)
         dist = flt[:, 2]
-        st["max_penetration"] = max(st["max_penetration"], float(-dist.min()))
+        d_min = float(dist.min())
+        st["max_penetration"] = max(st["max_penetration"], -d_min)
         pair = ints[:, :2]
         herder = self._is_herder_id(pair)
-        ha, hb = herder[:, 0], herder[:, 1]
-        on_herder = ha | hb
+        on_herder = herder[:, 0] | herder[:, 1]
         any_herder = bool(on_herder.any())
+        one_sum = not any_herder or self._equal_radii
         if self._walls:
             discs = ~(pair == self._static_id).any(axis=1)
-            dist_d = dist[discs]
+            if discs.any():
+                rsum = (self._radius_sum[0, 0] if one_sum else
+                        self._radius_sum[herder[discs, 0].view(np.int8),
+                                         herder[discs, 1].view(np.int8)])
+                st["min_ratio"] = min(st["min_ratio"],
+                                      float((1.0 + dist[discs] / rsum).min()))
+        elif one_sum:
+            st["min_ratio"] = min(st["min_ratio"], float(1.0 + d_min / self._radius_sum[0, 0]))
         else:
-            discs, dist_d = None, dist
-        if len(dist_d):
-            if not any_herder or self._equal_radii:  # one sum for every pair of discs
-                rsum = self._radius_sum[0, 0]
-            else:
-                rsum = self._radius_sum[ha.view(np.int8), hb.view(np.int8)]
-                rsum = rsum if discs is None else rsum[discs]
-            st["min_ratio"] = min(st["min_ratio"], float((1.0 + dist_d / rsum).min()))
+            rsum = self._radius_sum[herder[:, 0].view(np.int8), herder[:, 1].view(np.int8)]
+            st["min_ratio"] = min(st["min_ratio"], float((1.0 + dist / rsum).min()))
         if any_herder:
             imp = flt[on_herder, :2]
             st["herder_impulse"] += float(np.sqrt(np.einsum("ij,ij->i", imp, imp)).sum())
