@@ -163,6 +163,10 @@ class PhysicsWorld(World):
         self._set_arr = np.zeros((R, 4))
         self._set = pb.Buffer()
         self._set.set_float_buf(self._set_arr)
+        self._force_arr = np.zeros((R, 2))               # forces only, when no velocity changed
+        self._force = pb.Buffer()
+        self._force.set_float_buf(self._force_arr)
+        self._half = pb.Buffer()                          # one field (positions or velocities) read
         self._arb = pb.Buffer()
 
         def per_row(evader_value: float, herder_value: float, other: float) -> np.ndarray:
@@ -198,6 +202,7 @@ class PhysicsWorld(World):
         self._mean_vel = np.zeros((R, 2))
         self._sq_max = np.zeros(R)                        # largest squared speeds
         self._sq_max_unclamped = np.zeros(R)
+        self._velocity_changed = True
         self._settle()
         self._stats = {"contacts_sum": 0, "contacts_max": 0, "samples": 0,
                        "min_ratio": math.inf, "max_penetration": 0.0,
@@ -244,19 +249,32 @@ class PhysicsWorld(World):
         pb.get_space_bodies(self.space, _GET, self._get)
         np.copyto(self._state, np.frombuffer(self._get.float_buf()).reshape(self._state.shape))
 
+    def _read_field(self, field: pb.BodyFields, columns: slice) -> None:
+        """One field of every body (velocities or positions) into ``_state[:, columns]``."""
+        self._half.clear()
+        pb.get_space_bodies(self.space, field, self._half)
+        np.copyto(self._state[:, columns], np.frombuffer(self._half.float_buf()).reshape(-1, 2))
+
     def _write(self) -> None:
-        """Velocities and the drag/servo forces toward the targets (one batch call).
+        """The drag/servo forces toward the targets, and velocities that changed (one batch call).
 
         Bodies with a zero response time (and kinematic herders) get the target
         as their velocity; the others keep theirs and feel the drag force.
+        The velocities are written only when some differ from pymunk's (an
+        imposed velocity, a clamp, a robot constraint); else only the forces.
         """
         vel = self._state[:, 2:]
         if self._any_impose:
             np.copyto(vel, self._target, where=self._impose2)
         np.subtract(self._target, vel, out=self._diff)
-        np.multiply(self._gain2, self._diff, out=self._set_arr[:, 2:])
-        self._set_arr[:, :2] = vel
-        pb.set_space_bodies(self.space, _SET, self._set)
+        if self._any_impose or self._velocity_changed:
+            np.multiply(self._gain2, self._diff, out=self._set_arr[:, 2:])
+            self._set_arr[:, :2] = vel
+            pb.set_space_bodies(self.space, _SET, self._set)
+        else:
+            np.multiply(self._gain2, self._diff, out=self._force_arr)
+            pb.set_space_bodies(self.space, pb.BodyFields.FORCE, self._force)
+        self._velocity_changed = False
 
     def _clamp(self) -> None:
         """Clamp every speed to its v_max (exact: after the contact solver).
@@ -276,6 +294,7 @@ class PhysicsWorld(World):
             scale = np.minimum(1.0, self._vmax[over] / np.maximum(speed, 1e-300))
             vel[over] *= scale[:, None]
             sq[over] = np.square(speed * scale)
+            self._velocity_changed = self._velocity_changed or bool((scale < 1.0).any())
         np.maximum(self._sq_max, sq, out=self._sq_max)
 
     def _contacts(self) -> None:
@@ -343,22 +362,27 @@ class PhysicsWorld(World):
         s, p = self.scenario, self.scenario.physics
         start = self._state[:, :2].copy()
         self.robot.track(herder_velocity)
+        substep_model, last = p.model_rate == "substep", p.substeps - 1
         for k in range(p.substeps):
-            if k == 0 or p.model_rate == "substep":
+            if k == 0 or substep_model:
                 self._target[self._ev_rows] = self._model_velocity()
             self._target[self._hd_rows] = self.robot.velocity_at((k + 0.5) / p.substeps)
             self._write()
             self.space.step(self._h)
-            self._read()
+            self._read_field(pb.BodyFields.VELOCITY, slice(2, 4))
+            if substep_model or k == last:
+                self._read_field(pb.BodyFields.POSITION, slice(0, 2))
             self._clamp()
             if self._constrained:
                 hv = self._state[self._hd_rows, 2:]
                 self._state[self._hd_rows, 2:] = self.robot.constrain(hv, (k + 1.0) / p.substeps)
+                self._velocity_changed = True
             self._contacts()
         # leave the bodies with their clamped velocities between periods
         self._set_arr[:, :2] = self._state[:, 2:]
         self._set_arr[:, 2:] = 0.0
         pb.set_space_bodies(self.space, _SET, self._set)
+        self._velocity_changed = False
         self._mean_vel = (self._state[:, :2] - start) / s.dt
 
     # ------------------------------------------------------------- observation
