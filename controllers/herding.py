@@ -10,6 +10,7 @@ from physherd.scenario import ControllerSpec
 
 from .assignment_variants import make_assignment
 from .implicit import ImplicitController
+from .regroup import free_herders, regroup_velocity
 
 __all__ = ["HerdingController"]
 
@@ -32,6 +33,9 @@ class HerdingController:
         Lines 2-10 of Algorithm 1 (the method ``spec.assignment`` names).
     implicit : ImplicitController
         Line 11 of Algorithm 1.
+    free_ : ndarray of bool, shape (n,)
+        The herders that were regrouping in the last period
+        (``spec.regroup_radius > 0``, :mod:`controllers.regroup`).
     """
 
     def __init__(self, spec: ControllerSpec, n_herders: int, v_max: float) -> None:
@@ -46,7 +50,15 @@ class HerdingController:
     def act(self, herd: Herd, obs: Observation, rng: np.random.Generator) -> Command:
         """One period of Algorithm 1: assign, then compute the herders' velocities."""
         a = self.assignment.assign(obs.evaders, rng)
+        free = None
+        if self.spec.regroup_radius > 0:
+            free = free_herders(obs.evaders, obs.herders, self.spec.regroup_radius)
+        self.free_ = np.zeros(self.n_herders, dtype=bool) if free is None else free
         v = self.implicit.velocity(herd, obs.evaders, obs.herders, a.controlled,
                                    obs.reference, obs.reference_velocity,
-                                   obs.reference_acceleration)
+                                   obs.reference_acceleration,
+                                   active=None if free is None else ~free)
+        if free is not None and free.any():
+            v[free] = regroup_velocity(obs.evaders, obs.herders[free], obs.reference,
+                                       self.spec.regroup_standoff, self.v_max)
         return Command(velocity=v, assignment=a)

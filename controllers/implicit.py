@@ -136,7 +136,8 @@ class ImplicitController:
 
     def velocity(self, herd: Herd, x: np.ndarray, u: np.ndarray, controlled: np.ndarray,
                  reference: np.ndarray, reference_velocity: np.ndarray,
-                 reference_acceleration: np.ndarray | None = None) -> np.ndarray:
+                 reference_acceleration: np.ndarray | None = None,
+                 active: np.ndarray | None = None) -> np.ndarray:
         """Herder velocity command udot (Eq. 8), saturated at v_max.
 
         Parameters
@@ -151,6 +152,10 @@ class ImplicitController:
             The evaders chosen by the dynamic assignment.
         reference, reference_velocity, reference_acceleration : ndarray, shape (2,)
             x*, xdot* and xddot* at this instant.
+        active : ndarray of bool, shape (n,), optional
+            The herders that take part (all if omitted): the least-squares
+            problem uses only their columns of J_u, and the others get zero
+            (:mod:`controllers.regroup` commands them).
 
         Returns
         -------
@@ -169,8 +174,16 @@ class ImplicitController:
         if self.feedforward:
             acc = np.zeros(2) if reference_acceleration is None else reference_acceleration
             rhs += np.tile(self.F * reference_velocity + acc, p)
+        self.h_ = h
+        if active is not None and not np.all(active):
+            udot = np.zeros_like(u)
+            if np.any(active):
+                ju = ju[:, np.repeat(active, 2)]
+                gram = ju @ ju.T
+                gram[np.diag_indices_from(gram)] += self.damping
+                udot[active] = (ju.T @ np.linalg.solve(gram, rhs)).reshape(-1, 2)
+            return saturate(udot, self.v_max)
         gram = ju @ ju.T
         gram[np.diag_indices_from(gram)] += self.damping
         udot = ju.T @ np.linalg.solve(gram, rhs)
-        self.h_ = h
         return saturate(udot.reshape(-1, 2), self.v_max)

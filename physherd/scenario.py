@@ -274,6 +274,12 @@ class ControllerSpec:
         ``"numpy"`` (the default), scikit-learn's algorithm without its
         per-call overhead, or ``"sklearn"``, scikit-learn's own (the
         reference; equal up to rounding ties, none seen: docs/performance.md).
+    regroup_radius : float
+        Beyond the paper (:mod:`controllers.regroup`): a herder whose nearest
+        evader is farther than this [m] leaves Implicit Control and circles
+        back behind the herd.  0 (the default) is the paper's controller.
+    regroup_standoff : float
+        Distance a regrouping herder keeps from the herd's outermost evader [m].
     """
 
     F: float = 0.25
@@ -284,6 +290,8 @@ class ControllerSpec:
     kmeans_n_init: int = 1
     assignment: str = "paper"
     kmeans: str = "numpy"
+    regroup_radius: float = 0.0
+    regroup_standoff: float = 20.0
 
     def __post_init__(self) -> None:
         _set(self, "F", _finite("controller.F", self.F, positive=True))
@@ -295,6 +303,10 @@ class ControllerSpec:
         _set(self, "kmeans_n_init", _integer("controller.kmeans_n_init", self.kmeans_n_init, minimum=1))
         _set(self, "assignment", _choice("controller.assignment", self.assignment, ASSIGNMENTS))
         _set(self, "kmeans", _choice("controller.kmeans", self.kmeans, ("sklearn", "numpy")))
+        _set(self, "regroup_radius", _finite("controller.regroup_radius", self.regroup_radius,
+                                             nonneg=True))
+        _set(self, "regroup_standoff", _finite("controller.regroup_standoff",
+                                               self.regroup_standoff, nonneg=True))
 
 
 @dataclass(frozen=True)

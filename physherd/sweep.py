@@ -143,10 +143,13 @@ def parse_seeds(text: str) -> list[int]:
 
 
 def run_name(s: Scenario) -> str:
-    """``<model>_m<M>_n<N>_seed<S>_<backend>``, plus ``_<assignment>`` if not the paper's."""
+    """``<model>_m<M>_n<N>_seed<S>_<backend>``, plus ``_<assignment>`` if not the paper's
+    and ``_regroup<R>`` with regrouping (``controller.regroup_radius = R``)."""
     name = f"{s.herd.model}_m{s.herd.count}_n{s.herders.count}_seed{s.seed}_{s.backend}"
     if s.controller.assignment != "paper":
         name += f"_{s.controller.assignment}"
+    if s.controller.regroup_radius > 0:
+        name += f"_regroup{s.controller.regroup_radius:g}"
     return name
 
 
