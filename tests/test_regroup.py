@@ -1,0 +1,102 @@
+"""Regrouping herders (controller.regroup_radius, controllers/regroup.py)."""
+
+import numpy as np
+import pytest
+
+from controllers.herding import HerdingController
+from controllers.implicit import ImplicitController
+from controllers.regroup import free_herders, regroup_velocity
+from physherd.errors import ConfigError
+from physherd.scenario import ControllerSpec, Scenario
+from physherd.simulation import Simulation
+from physherd.sweep import run_name
+
+
+def herd(seed, m=60):
+    return np.random.default_rng(seed).normal(0.0, 10.0, (m, 2))
+
+
+def test_free_herders_is_the_brute_force_nearest_evader_test():
+    rng = np.random.default_rng(3)
+    x = rng.normal(0.0, 10.0, (70_000, 2))  # more than one block of evaders
+    u = rng.normal(0.0, 60.0, (5, 2))
+    near = np.sqrt(((u[:, None, :] - x[None, :, :]) ** 2).sum(-1)).min(axis=1)
+    between = np.sort(near)[1:3].mean()  # two herders free, three not
+    for radius in (0.5, 5.0, between, 200.0):
+        assert np.array_equal(free_herders(x, u, radius), near > radius)
+
+
+def test_regroup_velocity_circles_the_short_way_then_closes_in_behind():
+    x = herd(1)
+    c = x.mean(axis=0)
+    reference = c + np.array([100.0, 0.0])  # behind the herd is the -x side
+    rho = np.sqrt(((x - c) ** 2).sum(1)).max()
+    r = rho + 20.0
+    u = c + r * np.array([[0.0, 1.0], [0.0, -1.0], [1.0, 0.0], [-1.0, 0.0]])
+    v = regroup_velocity(x, u, reference, 20.0, 4.0)
+    assert np.allclose(np.hypot(v[:, 0], v[:, 1]), 4.0)
+    # above the herd: counter-clockwise (towards -x); below it: clockwise; on the circle,
+    # so no radial component
+    assert np.allclose(v[0], [-4.0, 0.0]) and np.allclose(v[1], [-4.0, 0.0])
+    # in front of the herd: along the circle, not through the herd
+    assert abs(v[2, 0]) < 1e-9 and abs(v[2, 1]) == pytest.approx(4.0)
+    # behind it: straight for the point rho + standoff / 2 behind the centroid
+    assert np.allclose(v[3], [4.0, 0.0])
+
+
+def test_implicit_with_every_herder_active_is_the_papers_command():
+    x, rng = herd(2), np.random.default_rng(0)
+    u = rng.normal(0.0, 40.0, (4, 2))
+    spec = Scenario().replace({"herd.count": 60, "herders.count": 4})
+    sim = Simulation(spec.replace({"backend": "kinematic"}))
+    sim.reset()
+    ic = ImplicitController()
+    e = np.array([0, 5, 9, 20])
+    args = (sim.herd, x, u, e, np.array([-35.0, -35.0]), np.zeros(2))
+    paper = ic.velocity(*args)
+    assert np.array_equal(ic.velocity(*args, active=np.ones(4, dtype=bool)), paper)
+    part = ic.velocity(*args, active=np.array([True, False, True, True]))
+    assert np.array_equal(part[1], [0.0, 0.0]) and np.all(np.isfinite(part))
+    assert not np.allclose(part[[0, 2, 3]], paper[[0, 2, 3]])
+    assert np.array_equal(ic.velocity(*args, active=np.zeros(4, dtype=bool)), np.zeros((4, 2)))
+
+
+def _rollout(overrides, steps=150):
+    s = Scenario().replace({"backend": "kinematic", "herd.count": 60, "herders.count": 3,
+                            "seed": 4, **overrides})
+    sim = Simulation(s)
+    sim.reset()
+    out, free = [], []
+    for _ in range(steps):
+        sim.step()
+        out.append(sim.world.herders.copy())
+        free.append(sim.controller.free_.copy())
+    return np.array(out), np.array(free)
+
+
+def test_regroup_off_or_out_of_reach_is_the_paper_bit_for_bit():
+    paper, free0 = _rollout({})
+    far, free_far = _rollout({"controller.regroup_radius": 1e6})  # nobody is ever free
+    assert np.array_equal(paper, far)
+    assert not free0.any() and not free_far.any()
+
+
+def test_free_herders_move_at_v_max_and_come_back():
+    # a radius smaller than the start distance (about 40 m): every herder starts free
+    traj, free = _rollout({"controller.regroup_radius": 30.0}, steps=400)
+    assert free[0].all()
+    speed = np.hypot(*np.moveaxis(np.diff(traj, axis=0), -1, 0)) / 0.04
+    assert np.allclose(speed[free[1:]], 4.0)
+    assert not free[-100:].all(axis=0).any()  # each herder is engaged again at some point
+
+
+def test_regroup_names_runs_and_validates():
+    s = Scenario().replace({"controller.regroup_radius": 50.0, "backend": "kinematic"})
+    assert run_name(s).endswith("_kinematic_regroup50")
+    assert "regroup" not in run_name(Scenario())
+    with pytest.raises(ConfigError):
+        Scenario().replace({"controller.regroup_radius": -1.0})
+    with pytest.raises(ConfigError):
+        ControllerSpec(regroup_standoff=float("nan"))
+    ctrl = HerdingController(ControllerSpec(), 3, 4.0)
+    assert ctrl.spec.regroup_radius == 0.0
