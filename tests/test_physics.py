@@ -296,3 +296,30 @@ def test_bad_physics_parameters_are_config_errors(key, value, needle):
 def test_paper_cells_are_green_on_physics(model, m, n):
     s = Scenario().replace({"herd.model": model, "herd.count": m, "herders.count": n})
     assert Simulation(s).run().metrics["success"] == "green"
+
+
+def test_contact_statistics_fast_path_equals_the_full_identity_path():
+    # herders plough into a packed herd of big discs: herder contacts come and go
+    over = {"backend": "physics", "herd.model": "exponential", "herd.count": 120,
+            "herders.count": 4, "herders.radius": 18.0, "physics.evader_radius": 0.8,
+            "duration": 6.0, "seed": 3}
+    stats = {}
+    for full in (False, True):
+        sim = Simulation(Scenario().replace(over))
+        sim.reset()
+        world = sim.world
+        if full:  # pretend a herder always touches something: the identity path every sub-step
+            type(world)._herder_touching = property(lambda self: 1, lambda self, v: None)
+        try:
+            touching = []
+            for _ in range(sim.scenario.steps):
+                sim.step()
+                touching.append(world._herder_touching)
+            stats[full] = world.stats()
+        finally:
+            if full:
+                del type(world)._herder_touching
+        if not full:
+            assert min(touching) >= 0 and max(touching) > 0
+    assert stats[False]["physics_herder_contacts_mean"] > 0
+    assert stats[False] == stats[True]

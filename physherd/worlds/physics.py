@@ -137,6 +137,15 @@ class PhysicsWorld(World):
                 c.friction, c.elasticity, c.collision_type = p.evader_friction, 0.0, HERDER
                 space.add(c)
             bodies.append(b)
+        self._herder_touching = 0
+        if p.herder_radius > 0 and n:
+            def begin(arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
+                self._herder_touching += 1
+
+            def separate(arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
+                self._herder_touching -= 1
+
+            space.on_collision(HERDER, None, begin=begin, separate=separate)
         segments = list(p.walls)
         if p.arena:
             ring = list(p.arena)
@@ -156,6 +165,8 @@ class PhysicsWorld(World):
         row_of = {int(i): r for r, i in enumerate(order)}
         rows = np.array([row_of[int(i)] for i in ids])
         self._ev_rows, self._hd_rows = rows[:m], rows[m:]
+        if np.array_equal(rows, np.arange(m + n)):  # the usual order: slices, no gathers
+            self._ev_rows, self._hd_rows = slice(0, m), slice(m, m + n)
         R = len(order)
         self._bodies = bodies                             # keep the bodies alive
 
@@ -301,7 +312,8 @@ class PhysicsWorld(World):
         """Contact statistics of the last sub-step from pymunk's arbiters.
 
         Herders and walls are told apart by body id (a binary search in the n
-        herder ids; a comparison with the static body's).  With one radii sum
+        herder ids; a comparison with the static body's), herders only while
+        one touches something (a begin/separate collision handler counts it).  With one radii sum
         for every touching pair (no herder in contact, or equal radii) the
         smallest distance ratio is ``1 + min(d) / (r_a + r_b)``, as
         ``1 + d / r`` is monotonic in d under rounding.
@@ -324,9 +336,11 @@ class PhysicsWorld(World):
         d_min = float(dist.min())
         st["max_penetration"] = max(st["max_penetration"], -d_min)
         pair = ints[:, :2]
-        herder = self._is_herder_id(pair)
-        on_herder = herder[:, 0] | herder[:, 1]
-        any_herder = bool(on_herder.any())
+        any_herder = self._herder_touching > 0
+        if any_herder:
+            herder = self._is_herder_id(pair)
+            on_herder = herder[:, 0] | herder[:, 1]
+            any_herder = bool(on_herder.any())
         one_sum = not any_herder or self._equal_radii
         if self._walls:
             discs = ~(pair == self._static_id).any(axis=1)
@@ -354,8 +368,8 @@ class PhysicsWorld(World):
         return hid[pos] == ids
 
     def _model_velocity(self) -> np.ndarray:
-        x = self._state[self._ev_rows, :2]
-        u = self._state[self._hd_rows, :2]
+        x = self._state[self._ev_rows, :2].copy()
+        u = self._state[self._hd_rows, :2].copy()
         return saturate(self.herd.velocity(x, u), self.scenario.herd.v_max)
 
     def step(self, herder_velocity: np.ndarray) -> None:
@@ -374,7 +388,7 @@ class PhysicsWorld(World):
                 self._read_field(pb.BodyFields.POSITION, slice(0, 2))
             self._clamp()
             if self._constrained:
-                hv = self._state[self._hd_rows, 2:]
+                hv = self._state[self._hd_rows, 2:].copy()
                 self._state[self._hd_rows, 2:] = self.robot.constrain(hv, (k + 1.0) / p.substeps)
                 self._velocity_changed = True
             self._contacts()
@@ -388,19 +402,19 @@ class PhysicsWorld(World):
     # ------------------------------------------------------------- observation
     @property
     def evaders(self) -> np.ndarray:
-        return self._state[self._ev_rows, :2]
+        return self._state[self._ev_rows, :2].copy()
 
     @property
     def herders(self) -> np.ndarray:
-        return self._state[self._hd_rows, :2]
+        return self._state[self._hd_rows, :2].copy()
 
     @property
     def evader_velocity(self) -> np.ndarray:
-        return self._mean_vel[self._ev_rows]
+        return self._mean_vel[self._ev_rows].copy()
 
     @property
     def herder_velocity(self) -> np.ndarray:
-        return self._mean_vel[self._hd_rows]
+        return self._mean_vel[self._hd_rows].copy()
 
     @property
     def herder_heading(self) -> np.ndarray:
