@@ -175,15 +175,14 @@ class ImplicitController:
             acc = np.zeros(2) if reference_acceleration is None else reference_acceleration
             rhs += np.tile(self.F * reference_velocity + acc, p)
         self.h_ = h
-        if active is not None and not np.all(active):
-            udot = np.zeros_like(u)
-            if np.any(active):
-                ju = ju[:, np.repeat(active, 2)]
-                gram = ju @ ju.T
-                gram[np.diag_indices_from(gram)] += self.damping
-                udot[active] = (ju.T @ np.linalg.solve(gram, rhs)).reshape(-1, 2)
-            return saturate(udot, self.v_max)
+        if active is None or np.all(active):
+            active = slice(None)
+        elif not np.any(active):
+            return np.zeros_like(u)
+        else:
+            ju = ju[:, np.repeat(active, 2)]
         gram = ju @ ju.T
         gram[np.diag_indices_from(gram)] += self.damping
-        udot = ju.T @ np.linalg.solve(gram, rhs)
-        return saturate(udot.reshape(-1, 2), self.v_max)
+        udot = np.zeros_like(u)
+        udot[active] = (ju.T @ np.linalg.solve(gram, rhs)).reshape(-1, 2)
+        return saturate(udot, self.v_max)
