@@ -7,7 +7,7 @@ the solution moves it away from them; as it recedes its columns of J_u
 (repulsion ~ 1/d^2, or exp(-d/sigma)) vanish, nothing ever brings it back,
 and it drives off at v_max for the rest of the run.  With few herders
 (n = 3, m >= 100: the paper's red cells) this is how the herd is lost:
-docs/table2.md shows herders 700-850 m from the herd of 200.
+docs/table2.md shows herders 700-840 m from a herd of 200.
 
 Here a herder whose nearest evader is farther than ``radius`` is *free*: it
 is left out of the least-squares problem (its columns of J_u are dropped) and
@@ -82,7 +82,8 @@ def regroup_velocity(x: np.ndarray, u: np.ndarray, reference: np.ndarray,
         Each of norm ``v_max``.
     """
     c = x.mean(axis=0)
-    rho = float(np.sqrt(np.einsum("ij,ij->i", x - c, x - c)).max())
+    spread = x - c
+    rho = float(np.sqrt(np.einsum("ij,ij->i", spread, spread)).max())
     back = c - np.asarray(reference, dtype=float)
     back /= max(float(np.hypot(*back)), 1e-12)
     w = u - c
