@@ -199,7 +199,7 @@ class PhysicsWorld(World):
         self._vmax2_low = self._vmax ** 2 * (1.0 - 1e-12)
         # contact statistics: herder and wall bodies by id; the radii sum of a
         # touching pair by [a is a herder, b is a herder]
-        self._herder_ids_sorted = np.sort(ids[m:]) if n else np.zeros(1, dtype=np.uintp)
+        self._herder_ids_sorted = np.sort(ids[m:])
         self._walls = bool(segments)
         # (only read when there are walls: reading space.static_body creates it)
         self._static_id = np.uintp(space.static_body.id if segments else 0)
@@ -313,10 +313,11 @@ class PhysicsWorld(World):
 
         Herders and walls are told apart by body id (a binary search in the n
         herder ids; a comparison with the static body's), herders only while
-        one touches something (a begin/separate collision handler counts it).  With one radii sum
-        for every touching pair (no herder in contact, or equal radii) the
-        smallest distance ratio is ``1 + min(d) / (r_a + r_b)``, as
-        ``1 + d / r`` is monotonic in d under rounding.
+        one touches something (a begin/separate collision handler counts it).
+        With one radii sum for every touching pair of discs (no herder in
+        contact, or equal radii) the smallest distance ratio is
+        ``1 + min(d) / (r_a + r_b)``, as ``1 + d / r`` is monotonic in d under
+        rounding.
         """
         self._arb.clear()
         pb.get_space_arbiters(self.space, _ARB, self._arb)
@@ -342,19 +343,18 @@ class PhysicsWorld(World):
             on_herder = herder[:, 0] | herder[:, 1]
             any_herder = bool(on_herder.any())
         one_sum = not any_herder or self._equal_radii
-        if self._walls:
+        if self._walls:  # disc pairs only
             discs = ~(pair == self._static_id).any(axis=1)
-            if discs.any():
-                rsum = (self._radius_sum[0, 0] if one_sum else
-                        self._radius_sum[herder[discs, 0].view(np.int8),
-                                         herder[discs, 1].view(np.int8)])
-                st["min_ratio"] = min(st["min_ratio"],
-                                      float((1.0 + dist[discs] / rsum).min()))
-        elif one_sum:
-            st["min_ratio"] = min(st["min_ratio"], float(1.0 + d_min / self._radius_sum[0, 0]))
+            dist = dist[discs]
+            if not one_sum:
+                herder = herder[discs]
+            d_min = float(dist.min()) if len(dist) else math.inf
+        if one_sum:
+            ratio = 1.0 + d_min / self._radius_sum[0, 0]
         else:
             rsum = self._radius_sum[herder[:, 0].view(np.int8), herder[:, 1].view(np.int8)]
-            st["min_ratio"] = min(st["min_ratio"], float((1.0 + dist / rsum).min()))
+            ratio = (1.0 + dist / rsum).min(initial=math.inf)
+        st["min_ratio"] = min(st["min_ratio"], float(ratio))
         if any_herder:
             imp = flt[on_herder, :2]
             st["herder_impulse"] += float(np.sqrt(np.einsum("ij,ij->i", imp, imp)).sum())
