@@ -8,10 +8,13 @@ on stderr and exit code 2, never a traceback.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import difflib
 import importlib
+import os
+import signal
 import sys
-from typing import NoReturn, Sequence
+from typing import Any, Iterator, NoReturn, Sequence
 
 from .errors import ConfigError, PhysherdError
 
@@ -57,24 +60,104 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised like Ctrl-C so that every ``finally`` and cleanup runs."""
+
+
+def _raise_terminated(signum: int, frame: object) -> None:
+    raise Terminated
+
+
+@contextlib.contextmanager
+def _sigterm_raises() -> Iterator[None]:
+    """SIGTERM raises :class:`Terminated` (commands that poll signals install their own)."""
+    try:
+        old = signal.signal(signal.SIGTERM, _raise_terminated)
+    except ValueError:  # not the main thread
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null, so that the interpreter's final flush cannot fail again."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError, AttributeError):  # stdout replaced (tests) or closed
+        pass
+
+
+class StdoutError(OSError):
+    """Standard output could not be written (e.g. ``> /dev/full``)."""
+
+
+class _CheckedStdout:
+    """Standard output whose write failures raise :class:`StdoutError` (broken pipes as they are)."""
+
+    def __init__(self, stream: Any) -> None:
+        self._stream = stream
+
+    def _call(self, name: str, *args: Any) -> Any:
+        try:
+            return getattr(self._stream, name)(*args)
+        except BrokenPipeError:
+            raise
+        except OSError as exc:
+            raise StdoutError(exc.errno, exc.strerror) from None
+
+    def write(self, text: str) -> int:
+        return self._call("write", text)
+
+    def flush(self) -> None:
+        self._call("flush")
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._stream, name)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``physherd`` console script; returns the exit code."""
+    """Entry point of the ``physherd`` console script; returns the exit code.
+
+    Exit codes: 0 done; 1 a run stopped by the watchdog; 2 bad input or a
+    file that cannot be written (standard output included, e.g. ``> /dev/full``);
+    130 SIGINT; 141 standard output closed early (``| head``: SIGPIPE's code,
+    the command did not finish); 143 SIGTERM.
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
+    stdout, sys.stdout = sys.stdout, _CheckedStdout(sys.stdout)
     try:
-        return int(args.func(args) or 0)
+        with _sigterm_raises():
+            code = int(args.func(args) or 0)
+            sys.stdout.flush()
+        return code
     except ConfigError as exc:
         print(f"physherd {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except PhysherdError as exc:
         print(f"physherd {args.command}: error: {exc}", file=sys.stderr)
         return 1
+    except Terminated:
+        print(f"physherd {args.command}: terminated", file=sys.stderr)
+        return 143
     except KeyboardInterrupt:
         print(f"physherd {args.command}: interrupted", file=sys.stderr)
         return 130
-    except BrokenPipeError:  # output piped into e.g. `head`
-        sys.stderr.close()
-        return 0
+    except BrokenPipeError:  # output piped into e.g. `head`, which stopped reading
+        _silence_stdout()
+        return 141
+    except StdoutError as exc:  # a full disk, /dev/full
+        _silence_stdout()
+        print(f"physherd {args.command}: error: cannot write to standard output: "
+              f"{exc.strerror or exc}", file=sys.stderr)
+        return 2
+    finally:
+        sys.stdout = stdout
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -25,7 +25,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Iterator, Sequence
 
 from .errors import ConfigError
-from .sweep import RunOutcome, RunTask, execute
+from .sweep import RunOutcome, RunTask, discard_current_run, execute
 
 __all__ = ["SerialExecutor", "LocalExecutor", "DaskExecutor", "make_executor", "EXECUTORS"]
 
@@ -41,18 +41,40 @@ class SerialExecutor:
             yield execute(task)
 
 
+def _exit_now(code: int) -> None:
+    """Remove the worker's unfinished run folder, then end the worker at once."""
+    discard_current_run()
+    os._exit(code)
+
+
 def _exit_with_parent(parent: int) -> None:
     while True:
-        time.sleep(1.0)
+        time.sleep(0.1)
         if os.getppid() != parent:  # the sweep was killed: do not linger as an orphan
-            os._exit(1)
+            _exit_now(1)
+
+
+def _die_with_parent() -> None:
+    """Linux: have the kernel send SIGTERM to this worker when its parent dies (prctl)."""
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGTERM), 0, 0, 0)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):  # not Linux: the polling thread still ends it
+        pass
 
 
 def _worker_init(parent: int) -> None:
     from .runtime import limit_threads
 
-    # the parent decides what an interrupt means; workers are terminated by it
+    # the parent decides what an interrupt means; workers are terminated by it,
+    # and a terminated or orphaned worker removes its unfinished run folder first
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, lambda signum, frame: _exit_now(128 + signum))
+    _die_with_parent()
+    if os.getppid() != parent:  # the parent died before the line above
+        _exit_now(1)
     threading.Thread(target=_exit_with_parent, args=(parent,), daemon=True).start()
     limit_threads(1)
 
@@ -70,9 +92,11 @@ class LocalExecutor:
     Workers are started with the ``spawn`` method (no state inherited from
     the parent's thread pools) and ignore SIGINT: on Ctrl-C or SIGTERM the
     parent cancels the queued runs and terminates the workers, whose
-    unfinished runs leave only temporary folders behind (removed by the next
-    sweep).  Finished runs are already in place.  A worker whose parent was
-    killed outright exits within a second.
+    unfinished runs' temporary folders are removed by the workers as they
+    exit (and any left by a harder kill by the next sweep).  Finished runs
+    are already in place.  A worker whose parent was killed outright gets
+    SIGTERM from the kernel (Linux ``PR_SET_PDEATHSIG``; elsewhere it notices
+    within 0.1 s), removes its unfinished run's folder and exits.
     """
 
     def __init__(self, jobs: int) -> None:
@@ -145,7 +169,7 @@ class DaskExecutor:
 
         try:
             client = Client(self.scheduler, timeout="10s")
-        except (OSError, TimeoutError) as exc:
+        except (OSError, TimeoutError, ValueError, TypeError) as exc:
             raise ConfigError(f"cannot reach the Dask scheduler {self.scheduler}: {exc}") from None
         try:
             futures = client.map(execute, list(tasks), key=[f"physherd-{t.name}" for t in tasks],

@@ -37,12 +37,21 @@ def ensure_dir(path: str | Path) -> Path:
     Raises
     ------
     ConfigError
-        If ``path`` exists but is not a folder, cannot be created, or is not
-        writable.
+        If ``path`` is empty, exists but is not a folder, is a dangling or
+        looping symbolic link, cannot be created, or is not writable.
     """
+    if not str(path):
+        raise ConfigError("output folder path is empty")
     p = Path(path)
     if p.exists() and not p.is_dir():
         raise ConfigError(f"output path {p} exists and is not a folder")
+    if p.is_symlink() and not p.exists():  # a dangling link or a loop: name why
+        try:
+            os.stat(p)
+            reason = "a symbolic link that does not lead to a folder"
+        except OSError as exc:
+            reason = f"a symbolic link: {exc.strerror or exc}"
+        raise ConfigError(f"cannot create output folder {p}: it is {reason}")
     try:
         p.mkdir(parents=True, exist_ok=True)
     except OSError as exc:

@@ -29,19 +29,24 @@ PAPER_LENGTH = 10.0
 
 
 def classify(L_mu_paper: float, L_sigma_paper: float, red_L_mu: float = 0.6,
-             yellow_L_sigma: float = 1.0) -> str:
+             yellow_L_sigma: float = 1.0) -> str | None:
     """Definition 1's colour of a run from its metrics in paper units.
 
     Returns
     -------
-    {"green", "yellow", "red"}
+    {"green", "yellow", "red"} or None
         ``"red"`` if L_mu > red_L_mu (the herd does not track x*), else
         ``"yellow"`` if L_sigma > yellow_L_sigma (coalition lost), else
-        ``"green"``.  A non-finite metric is red.
+        ``"green"``.  None (undefined; ``null`` in metrics.json) if either
+        metric is undefined (NaN: no instant in the metrics window, e.g. a run
+        interrupted before it).  An infinite L_mu is red, an infinite L_sigma
+        yellow.
     """
-    if not np.isfinite(L_mu_paper) or L_mu_paper > red_L_mu:
+    if np.isnan(L_mu_paper) or np.isnan(L_sigma_paper):
+        return None
+    if L_mu_paper > red_L_mu:
         return "red"
-    if not np.isfinite(L_sigma_paper) or L_sigma_paper > yellow_L_sigma:
+    if L_sigma_paper > yellow_L_sigma:
         return "yellow"
     return "green"
 

@@ -13,7 +13,7 @@ import shutil
 from pathlib import Path
 
 from .errors import ConfigError
-from .scenario import Scenario
+from .scenario import MAX_STEPS, Scenario
 
 __all__ = ["available_memory", "run_memory", "check_run", "check_disk"]
 
@@ -23,6 +23,10 @@ _STATE_BYTES_PER_EVADER = 40 * 8
 _NPZ_OVERHEAD = 16 * 2**10
 #: Hull vertices per recorded instant assumed by the trajectory estimate.
 _HULL_VERTICES = 24
+#: Bytes of working memory per herder (positions, commands, assignment).
+_STATE_BYTES_PER_HERDER = 64 * 8
+#: Bytes per herder pair: the controller's (2n x 2n) Jacobians and their inverse.
+_STATE_BYTES_PER_HERDER_PAIR = 4 * 4 * 8
 #: Fixed working memory of a run (pair blocks of the interaction, KMeans, ...).
 _STATE_BYTES_FIXED = 64 * 2**20
 
@@ -62,7 +66,8 @@ def run_memory(scenario: Scenario, trajectory: bool = True, record_every: int = 
         instant (a Gaussian herd of a thousand evaders has about 20).
     """
     m, n, steps = scenario.herd.count, scenario.herders.count, scenario.steps
-    state = _STATE_BYTES_FIXED + _STATE_BYTES_PER_EVADER * m
+    state = (_STATE_BYTES_FIXED + _STATE_BYTES_PER_EVADER * m + _STATE_BYTES_PER_HERDER * n
+             + _STATE_BYTES_PER_HERDER_PAIR * n * n)
     if not trajectory:
         return state, 0
     samples = steps // record_every + 2
@@ -80,12 +85,14 @@ def check_run(scenario: Scenario, trajectory: bool = True, record_every: int = 1
     Raises
     ------
     ConfigError
-        If ``record_every`` is not a whole number >= 1, or the run's
+        If ``record_every`` is not a whole number from 1 to
+        :data:`~physherd.scenario.MAX_STEPS`, or the run's
         estimated memory (:func:`run_memory`) exceeds the available memory.
     """
-    if isinstance(record_every, bool) or not isinstance(record_every, int) or record_every < 1:
-        raise ConfigError(f"record_every (--record-every) must be a whole number >= 1, "
-                          f"got {record_every!r}")
+    if (isinstance(record_every, bool) or not isinstance(record_every, int) or record_every < 1
+            or record_every > MAX_STEPS):
+        raise ConfigError(f"record_every (--record-every) must be a whole number from 1 to "
+                          f"{MAX_STEPS:.0e}, got {record_every!r}")
     free = available_memory()
     if free is None:
         return
@@ -93,7 +100,7 @@ def check_run(scenario: Scenario, trajectory: bool = True, record_every: int = 1
     if state + traj <= free:
         return
     gib = 2.0**30
-    what = (f"{scenario.herd.count} evaders need about {state / gib:.3g} GiB of working memory"
+    what = (f"{scenario.herd.count} evaders and {scenario.herders.count} herders need about {state / gib:.3g} GiB of working memory"
             + (f" and {traj / gib:.3g} GiB for the trajectory" if traj else ""))
     hint = "; record fewer instants (--record-every K), use --float32 or --no-trajectory" if traj else ""
     raise ConfigError(f"{what}, more than the {free / gib:.3g} GiB available{hint}")

@@ -24,7 +24,8 @@ from .scenario import Scenario
 from .simulation import RunResult, Simulation
 from .streaming import StreamingRecorder
 
-__all__ = ["run_to_folder", "stop_on_signals", "received_signal", "METRICS_FILE", "TRAJECTORY_FILE"]
+__all__ = ["run_to_folder", "remove_leftovers", "stop_on_signals", "received_signal",
+           "METRICS_FILE", "TRAJECTORY_FILE"]
 
 METRICS_FILE = "metrics.json"
 TRAJECTORY_FILE = "trajectory.npz"
@@ -99,7 +100,9 @@ def run_to_folder(scenario: Scenario, out: str | Path, *, trajectory: bool = Tru
     Raises
     ------
     ConfigError
-        Before the run: if the folder cannot be created or is not writable,
+        Before the run: if the folder cannot be created or is not writable
+        (leftovers of a killed run and, without a trajectory, an earlier
+        run's ``trajectory.npz`` are removed: :func:`remove_leftovers`),
         ``record_every`` is below 1, the run would not fit in memory or its
         trajectory on the disk (:mod:`physherd.preflight`).  After it: if a result file
         cannot be written (e.g. a full disk); no partial file is left, and a
@@ -110,30 +113,77 @@ def run_to_folder(scenario: Scenario, out: str | Path, *, trajectory: bool = Tru
     check_run(scenario, trajectory and not stream, record_every, float32)
     folder = ensure_dir(out)
     check_disk(folder, scenario, trajectory, record_every, float32)
+    remove_leftovers(folder, trajectory)
     sim = Simulation(scenario)
-    recorder: Recorder | None = None
-    shape = (scenario.steps, scenario.herd.count, scenario.herders.count,
-             np.zeros(scenario.herd.count), record_every, np.float32 if float32 else np.float64)
-    if trajectory and stream:
-        recorder = StreamingRecorder(folder / TRAJECTORY_FILE, *shape)
-    elif trajectory:
-        recorder = Recorder(*shape)
-    failed = None  # a trajectory that cannot be written still leaves its metrics
+    recorder = _recorder(scenario, folder, trajectory, record_every, float32, stream)
     try:
         result = sim.run(recorder=recorder, on_step=on_step, should_stop=should_stop)
-        if recorder is not None:
-            recorder.evader_models = sim.herd.model_ids.copy()
-            try:
-                if isinstance(recorder, StreamingRecorder):
-                    recorder.write(scenario.to_dict(), result.complete)
-                else:
-                    write_npz(folder / TRAJECTORY_FILE,
-                              recorder.npz_payload(scenario.to_dict(), result.complete))
-            except ConfigError as exc:
-                failed = str(exc)
+        failed = _save_trajectory(recorder, sim, scenario, folder, result.complete)
     finally:
         if isinstance(recorder, StreamingRecorder):
             recorder.close()
+    _save_metrics(result, scenario, folder, extra_metrics, failed)
+    return result
+
+
+def remove_leftovers(folder: Path, trajectory: bool) -> list[str]:
+    """Remove what a killed or earlier run left in ``folder`` that this run would not replace.
+
+    The temporary files of an atomic write cut short by SIGKILL
+    (``.metrics.json.*.tmp``, ``.trajectory.npz.*.tmp``) and, for a run
+    without a trajectory, an earlier run's ``trajectory.npz`` (it would sit
+    beside the new ``metrics.json`` of another run).  Returns the names removed.
+    """
+    names = [p for pattern in (f".{METRICS_FILE}.*.tmp", f".{TRAJECTORY_FILE}.*.tmp")
+             for p in folder.glob(pattern)]
+    if not trajectory and (folder / TRAJECTORY_FILE).is_file():
+        names.append(folder / TRAJECTORY_FILE)
+    for p in names:
+        try:
+            p.unlink()
+        except FileNotFoundError:
+            pass
+        except OSError as exc:
+            raise ConfigError(f"cannot remove {p}: {exc.strerror or exc}") from None
+    return [p.name for p in names]
+
+
+def _recorder(scenario: Scenario, folder: Path, trajectory: bool, record_every: int,
+              float32: bool, stream: bool) -> Recorder | None:
+    """The run's recorder: None without a trajectory, streaming to ``folder`` with ``stream``."""
+    if not trajectory:
+        return None
+    shape = (scenario.steps, scenario.herd.count, scenario.herders.count,
+             np.zeros(scenario.herd.count), record_every, np.float32 if float32 else np.float64)
+    if stream:
+        return StreamingRecorder(folder / TRAJECTORY_FILE, *shape)
+    return Recorder(*shape)
+
+
+def _save_trajectory(recorder: Recorder | None, sim: Simulation, scenario: Scenario,
+                     folder: Path, complete: bool) -> str | None:
+    """Write ``trajectory.npz``; the one-line reason if it cannot be written, else None.
+
+    A trajectory that cannot be written still lets the metrics be saved; an
+    earlier run's ``trajectory.npz`` is then removed, so that it does not pass
+    for this run's.
+    """
+    if recorder is None:
+        return None
+    recorder.evader_models = sim.herd.model_ids.copy()
+    try:
+        if isinstance(recorder, StreamingRecorder):
+            recorder.write(scenario.to_dict(), complete)
+        else:
+            write_npz(folder / TRAJECTORY_FILE, recorder.npz_payload(scenario.to_dict(), complete))
+    except ConfigError as exc:
+        return str(exc)
+    return None
+
+
+def _save_metrics(result: RunResult, scenario: Scenario, folder: Path,
+                  extra_metrics: dict[str, Any] | None, failed: str | None) -> None:
+    """Write ``metrics.json`` (with ``trajectory_error`` if the trajectory failed)."""
     metrics = dict(result.metrics)
     metrics["scenario"] = scenario.to_dict()
     if extra_metrics:
@@ -146,5 +196,5 @@ def run_to_folder(scenario: Scenario, out: str | Path, *, trajectory: bool = Tru
         raise ConfigError(f"{failed}; {exc} too" if failed else str(exc)) from None
     result.metrics = metrics
     if failed:
+        remove_leftovers(folder, trajectory=False)
         raise ConfigError(f"{failed}; {METRICS_FILE} was saved without it")
-    return result

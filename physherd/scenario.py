@@ -19,12 +19,13 @@ import dataclasses
 import difflib
 import math
 import numbers
-import tomllib
+import reprlib
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, Mapping
 
 from .errors import ConfigError
+from .parsing import loads_toml, read_regular_file
 
 __all__ = [
     "HERD_MODELS",
@@ -50,6 +51,13 @@ MODEL_RATES = ("period", "substep")
 ASSIGNMENTS = ("paper", "consistent", "outlier")
 #: Upper bound on the number of control periods of a run (duration / dt).
 MAX_STEPS = 10**9
+#: Upper bound on every whole-number parameter without a tighter one (int64's largest).
+MAX_INTEGER = 2**63 - 1
+#: Upper bound on physics.substeps: the run checks a stop request once per period.
+MAX_SUBSTEPS = 1000
+
+_REPR = reprlib.Repr()
+_REPR.maxlevel, _REPR.maxlist, _REPR.maxstring, _REPR.maxlong, _REPR.maxother = 3, 6, 60, 40, 60
 
 
 def _kind(value: Any) -> str:
@@ -57,16 +65,20 @@ def _kind(value: Any) -> str:
     if isinstance(value, Mapping):
         return "a table"
     if isinstance(value, (list, tuple)):
-        return f"a list {list(value)!r}"
-    return repr(value)
+        return f"a list {_REPR.repr(list(value))}"
+    return _REPR.repr(value)
 
 
 def _finite(name: str, value: Any, *, positive: bool = False, nonneg: bool = False) -> float:
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise ConfigError(f"{name} must be a number, got {_kind(value)}")
-    v = float(value)
+    try:
+        v = float(value)
+    except OverflowError:  # an integer beyond the float range, e.g. 10**400
+        raise ConfigError(f"{name} must be a finite number (|x| < 1.8e308), "
+                          f"got {_kind(value)}") from None
     if not math.isfinite(v):
-        raise ConfigError(f"{name} must be finite, got {value!r}")
+        raise ConfigError(f"{name} must be finite, got {_kind(value)}")
     if positive and v <= 0:
         raise ConfigError(f"{name} must be > 0, got {value!r}")
     if nonneg and v < 0:
@@ -74,14 +86,16 @@ def _finite(name: str, value: Any, *, positive: bool = False, nonneg: bool = Fal
     return v
 
 
-def _integer(name: str, value: Any, *, minimum: int) -> int:
+def _integer(name: str, value: Any, *, minimum: int, maximum: int = MAX_INTEGER) -> int:
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         if isinstance(value, float) and value.is_integer():
             value = int(value)
         else:
             raise ConfigError(f"{name} must be a whole number, got {_kind(value)}")
     if value < minimum:
-        raise ConfigError(f"{name} must be >= {minimum}, got {value!r}")
+        raise ConfigError(f"{name} must be >= {minimum}, got {_kind(value)}")
+    if value > maximum:
+        raise ConfigError(f"{name} must be <= {maximum}, got {_kind(value)}")
     return int(value)
 
 
@@ -477,7 +491,8 @@ class PhysicsSpec:
             raise ConfigError(f"physics.evader_elasticity must be in [0, 1], got {self.evader_elasticity!r}")
         _set(self, "model_rate", _choice("physics.model_rate", self.model_rate, MODEL_RATES))
         _set(self, "herder_mode", _choice("physics.herder_mode", self.herder_mode, HERDER_MODES))
-        _set(self, "substeps", _integer("physics.substeps", self.substeps, minimum=1))
+        _set(self, "substeps", _integer("physics.substeps", self.substeps, minimum=1,
+                                                maximum=MAX_SUBSTEPS))
         if isinstance(self.walls, (str, bytes)) or not hasattr(self.walls, "__len__"):
             raise ConfigError(f"physics.walls must be a list of segments [[x0, y0], [x1, y1]], "
                               f"got {self.walls!r}")
@@ -595,6 +610,8 @@ class Scenario:
         top = {f.name for f in fields(cls)}
         kwargs: dict[str, Any] = {}
         for key, value in data.items():
+            if not isinstance(key, str):
+                raise ConfigError(f"{source}: keys must be strings, got {_REPR.repr(key)}")
             if key not in top:
                 _unknown(source, key, _all_keys())
             if key in _SECTIONS:
@@ -603,6 +620,9 @@ class Scenario:
                 spec = _SECTIONS[key]
                 names = {f.name for f in fields(spec)}
                 for sub in value:
+                    if not isinstance(sub, str):
+                        raise ConfigError(f"{source}: keys of [{key}] must be strings, "
+                                          f"got {_REPR.repr(sub)}")
                     if sub not in names:
                         _unknown(source, f"{key}.{sub}", _all_keys())
                 kwargs[key] = spec(**{k: _tuple(v) for k, v in value.items()})
@@ -625,7 +645,8 @@ class Scenario:
         data = self.to_dict()
         for key, value in overrides.items():
             if not isinstance(key, str):
-                raise ConfigError(f"override: keys must be strings like 'herd.count', got {key!r}")
+                raise ConfigError(f"override: keys must be strings like 'herd.count', "
+                                  f"got {_REPR.repr(key)}")
             section, _, sub = key.partition(".")
             if not sub and key in _SECTIONS:
                 raise ConfigError(f"override: {key!r} is a section; set one of its keys, "
@@ -676,6 +697,10 @@ def _all_keys() -> list[str]:
 
 
 def _unknown(source: str, key: str, valid: list[str]) -> None:
+    if key in valid and "." in key:  # a quoted dotted key: "herd.count" = 3
+        section, _, leaf = key.partition(".")
+        raise ConfigError(f"{source}: key {key!r} is quoted, so its dot does not make a "
+                          f"section; write {key} = ... without quotes, or {leaf} = ... in [{section}]")
     last = key.rpartition(".")[2]
     if "." not in key:  # a misspelt section name is closest to the section
         section = difflib.get_close_matches(key, list(_SECTIONS), n=1, cutoff=0.6)
@@ -701,20 +726,18 @@ def load_scenario(path: str | Path) -> Scenario:
     Raises
     ------
     ConfigError
-        If the file is missing, is not valid TOML, or holds an unknown key
+        If the file is missing, not a regular file, larger than 1 MiB, starts
+        with a byte-order mark, is not valid TOML, nests more than
+        :data:`~physherd.parsing.MAX_DEPTH` levels, or holds an unknown key
         or an invalid value.
     """
     p = Path(path)
+    raw = read_regular_file(path, "scenario file")
     try:
-        text = p.read_bytes()
-    except FileNotFoundError:
-        raise ConfigError(f"scenario file not found: {p}") from None
-    except OSError as exc:
-        raise ConfigError(f"cannot read scenario file {p}: {exc.strerror or exc}") from None
-    try:
-        data = tomllib.loads(text.decode("utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{p}: not valid TOML: {exc}") from None
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{p}: not valid TOML: not UTF-8 ({exc.reason} at byte {exc.start})") from None
+    data = loads_toml(text, str(p))
     try:
         return Scenario.from_dict(data, source=str(p))
     except ConfigError as exc:  # name the file in every message, once

@@ -10,14 +10,15 @@ in memory.  :meth:`StreamingRecorder.write` then writes the usual
 spool into the archive in 1 MiB pieces, atomically (temporary file + rename),
 and removes the spool.
 
-The spool is ``.<name>.evaders.<random>.spool`` in the result's folder, a
-raw C-order array of ``size * m * 2`` values; :meth:`close` removes it (also
-after a failed run).
+The spool is an unnamed temporary file in the result's folder (Linux
+``O_TMPFILE``, elsewhere a file unlinked as soon as it is created): a raw
+C-order array of ``size * m * 2`` values that no folder listing shows and that
+the kernel frees when the process ends, so even a killed run (SIGKILL) leaves
+no spool behind.
 """
 
 from __future__ import annotations
 
-import os
 import shutil
 import tempfile
 import zipfile
@@ -51,12 +52,11 @@ class StreamingRecorder(Recorder):
                  dtype: Any = np.float64) -> None:
         self.path = Path(path)
         try:
-            fd, name = tempfile.mkstemp(prefix=f".{self.path.name}.evaders.", suffix=".spool",
-                                        dir=self.path.parent)
+            self._spool: IO[bytes] | None = tempfile.TemporaryFile(
+                mode="w+b", prefix=f".{self.path.name}.evaders.", suffix=".spool",
+                dir=self.path.parent)
         except OSError as exc:
             raise ConfigError(f"cannot write in {self.path.parent}: {exc.strerror or exc}") from None
-        self.spool_path: Path | None = Path(name)
-        self._spool: IO[bytes] | None = os.fdopen(fd, "wb")
         super().__init__(steps, n_evaders, n_herders, evader_models, record_every, dtype)
 
     def _allocate_evaders(self, capacity: int) -> np.ndarray:
@@ -76,8 +76,8 @@ class StreamingRecorder(Recorder):
         data = super().arrays()
         self._flush()
         shape = (self.size, self.n_evaders, 2)
-        if self.spool_path is not None and self.size and self.n_evaders:
-            data["evaders"] = np.memmap(self.spool_path, dtype=self.dtype, mode="r", shape=shape)
+        if self._spool is not None and self.size and self.n_evaders:
+            data["evaders"] = np.memmap(self._spool, dtype=self.dtype, mode="r", shape=shape)
         else:
             data["evaders"] = np.zeros(shape, dtype=self.dtype)
         return data
@@ -99,9 +99,9 @@ class StreamingRecorder(Recorder):
                         _entry(zf, key, arr)
                         with zf.open("evaders.npy", "w", force_zip64=True) as f:
                             _write_header(f, header)
-                            if self.spool_path is not None:
-                                with open(self.spool_path, "rb") as src:
-                                    shutil.copyfileobj(src, f, _COPY_BYTES)
+                            if self._spool is not None:
+                                self._spool.seek(0)
+                                shutil.copyfileobj(self._spool, f, _COPY_BYTES)
                     else:
                         _entry(zf, key, arr)
 
@@ -110,16 +110,10 @@ class StreamingRecorder(Recorder):
         return self.path
 
     def close(self) -> None:
-        """Close and remove the spool (idempotent)."""
+        """Close (and so free) the spool (idempotent)."""
         if self._spool is not None:
             self._spool.close()
             self._spool = None
-        if self.spool_path is not None:
-            try:
-                self.spool_path.unlink()
-            except FileNotFoundError:
-                pass
-            self.spool_path = None
 
 
 def _write_header(f: IO[bytes], header: dict[str, Any]) -> None:

@@ -16,6 +16,7 @@ sweep again skips the done runs and runs only what is missing.
 from __future__ import annotations
 
 import json
+import math
 import os
 import shutil
 import socket
@@ -31,6 +32,9 @@ from .runner import METRICS_FILE
 from .scenario import Scenario
 
 __all__ = [
+    "MAX_LIST",
+    "MAX_RUNS",
+    "discard_current_run",
     "RunTask",
     "RunOutcome",
     "parse_list",
@@ -118,8 +122,21 @@ def parse_list(text: str, what: str) -> list[str]:
     return list(dict.fromkeys(items))
 
 
+#: Most values one list flag (``--seeds``, ``--evaders``, ...) may expand to.
+MAX_LIST = 100_000
+#: Most runs one sweep may hold.
+MAX_RUNS = 1_000_000
+
+
 def parse_ints(text: str, what: str, minimum: int = 0) -> list[int]:
-    """Integers as ``"0,2,5"``, ranges ``"0-4"`` (inclusive), or a mix ``"0-2,7"``."""
+    """Integers as ``"0,2,5"``, ranges ``"0-4"`` (inclusive), or a mix ``"0-2,7"``.
+
+    Raises
+    ------
+    ConfigError
+        On a malformed item, an empty range, a value below ``minimum``, or more
+        than :data:`MAX_LIST` values in all.
+    """
     out: list[int] = []
     for item in parse_list(text, what):
         lo, sep, hi = item.partition("-")
@@ -130,6 +147,8 @@ def parse_ints(text: str, what: str, minimum: int = 0) -> list[int]:
                               f"got {item!r}") from None
         if b < a:
             raise ConfigError(f"{what}: empty range {item!r}")
+        if b - a + 1 + len(out) > MAX_LIST:
+            raise ConfigError(f"{what} lists more than {MAX_LIST} values")
         out.extend(range(a, b + 1))
     bad = [v for v in out if v < minimum]
     if bad:
@@ -162,8 +181,12 @@ def expand_grid(base: Scenario, out: str | Path, *, models: Sequence[str],
     Raises
     ------
     ConfigError
-        If a combination is not a valid scenario (unknown model or backend, ...).
+        If a combination is not a valid scenario (unknown model or backend, ...)
+        or the lists make more than :data:`MAX_RUNS` runs.
     """
+    total = math.prod(len(v) for v in (backends, assignments, models, evaders, herders, seeds))
+    if total > MAX_RUNS:
+        raise ConfigError(f"the sweep's lists make {total} runs, more than {MAX_RUNS}")
     tasks = []
     for backend, assignment, model, m, n, seed in product(backends, assignments, models,
                                                           evaders, herders, seeds):
@@ -216,16 +239,39 @@ def clean_stale(out: str | Path) -> int:
     for p in root.glob(f".*{_TMP_MARK}{host}-*"):
         pid_text = p.name.rsplit(f"{host}-", 1)[1].split("-", 1)[0]
         try:
-            pid = int(pid_text)
-            os.kill(pid, 0)
-            continue  # still running
-        except ProcessLookupError:
-            pass
-        except (ValueError, PermissionError):
+            if _alive(int(pid_text)):
+                continue  # still running
+        except ValueError:
             continue
         shutil.rmtree(p, ignore_errors=True)
         removed += 1
     return removed
+
+
+#: The temporary folder of the run this process is executing, if any.
+_CURRENT: dict[str, Path | None] = {"tmp": None}
+
+
+def discard_current_run() -> None:
+    """Remove the temporary folder of the run in progress (a worker that is told to exit)."""
+    tmp = _CURRENT["tmp"]
+    if tmp is not None:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _alive(pid: int) -> bool:
+    """Whether process ``pid`` runs (a zombie, killed but not yet reaped, does not)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    try:
+        with open(f"/proc/{pid}/stat", encoding="ascii", errors="replace") as fh:
+            return fh.read().rpartition(")")[2].split()[0] != "Z"
+    except (OSError, IndexError):
+        return True
 
 
 def execute(task: RunTask) -> RunOutcome:
@@ -240,6 +286,7 @@ def execute(task: RunTask) -> RunOutcome:
     from .runtime import limit_threads
 
     tmp = Path(task.out) / f"{_tmp_prefix(task.name)}{os.getpid()}-{uuid.uuid4().hex[:8]}"
+    _CURRENT["tmp"] = tmp
     try:
         limit_threads(1)
         scenario = Scenario.from_dict(task.scenario, source=task.name)
@@ -259,5 +306,6 @@ def execute(task: RunTask) -> RunOutcome:
         return RunOutcome(task.name, False, {}, f"{type(exc).__name__}: {exc}",
                           traceback.format_exc())
     finally:
+        _CURRENT["tmp"] = None
         if tmp.exists():
             shutil.rmtree(tmp, ignore_errors=True)

@@ -19,6 +19,7 @@ import csv
 import html
 import io
 import json
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable
@@ -27,13 +28,17 @@ import numpy as np
 
 from .errors import ConfigError
 from .metrics import classify
+from .parsing import loads_json, read_regular_file
 from .paper import TABLE2
 from .runner import METRICS_FILE
 from .scenario import HERD_MODELS, Scenario
 
-__all__ = ["Cell", "Group", "load_runs", "group_runs", "render", "compare", "FORMATS"]
+__all__ = ["Cell", "Group", "load_runs", "paper_warnings", "PAPER_DURATION", "group_runs",
+           "render", "compare", "FORMATS"]
 
 FORMATS = ("markdown", "csv", "html")
+#: Duration of the paper's runs [s] (Sec. 5); Table 2's values are for it.
+PAPER_DURATION = 400.0
 
 _GRID_KEYS = {"seed", "herd.model", "herd.count", "herders.count"}
 _DOT = {"green": "🟢", "yellow": "🟡", "red": "🔴"}
@@ -131,8 +136,46 @@ class Group:
         return [m for m in HERD_MODELS if m in present]
 
 
-def load_runs(folder: str | Path) -> list[dict[str, Any]]:
-    """Every complete ``metrics.json`` under ``folder`` (hidden folders skipped).
+def _read_run(path: Path) -> dict[str, Any]:
+    """One run's metrics.json, its scenario validated and normalised.
+
+    Raises
+    ------
+    ConfigError
+        Why the file is not a run the table can use.
+    """
+    data = loads_json(read_regular_file(path, "metrics file"), str(path))
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: not a JSON object")
+    if data.get("complete") is not True:
+        raise ConfigError(f"{path}: an incomplete run")
+    if "scenario" not in data:
+        raise ConfigError(f"{path}: no scenario")
+    try:
+        scenario = Scenario.from_dict(data["scenario"], source=f"{path}: scenario")
+    except ConfigError as exc:
+        msg = str(exc)
+        raise ConfigError(msg if msg.startswith(f"{path}:") else f"{path}: scenario: {msg}") from None
+    for key in ("L_mu_paper", "L_sigma_paper"):
+        value = data.get(key)
+        if value is None:
+            raise ConfigError(f"{path}: {key} is undefined (no instant in the metrics window)")
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise ConfigError(f"{path}: {key} must be a finite number, got {value!r}")
+    return {**data, "scenario": scenario.to_dict()}
+
+
+def load_runs(folder: str | Path, skipped: list[str] | None = None) -> list[dict[str, Any]]:
+    """Every complete, valid ``metrics.json`` under ``folder`` (hidden folders skipped).
+
+    Parameters
+    ----------
+    folder : path
+        The sweep folder.
+    skipped : list, optional
+        Receives one line per metrics.json left out and why: not JSON, not an
+        object, an incomplete run, no or an invalid scenario, an undefined or
+        non-numeric L_mu or L_sigma.
 
     Raises
     ------
@@ -142,19 +185,49 @@ def load_runs(folder: str | Path) -> list[dict[str, Any]]:
     root = Path(folder)
     if not root.is_dir():
         raise ConfigError(f"not a folder: {root}")
-    runs = []
+    runs, left_out = [], []
     for path in sorted(root.rglob(METRICS_FILE)):
         if any(part.startswith(".") for part in path.relative_to(root).parts):
             continue
         try:
-            data = json.loads(path.read_text())
-        except (OSError, ValueError):
-            continue
-        if isinstance(data, dict) and data.get("complete") is True and "scenario" in data:
-            runs.append(data)
+            runs.append(_read_run(path))
+        except ConfigError as exc:
+            left_out.append(str(exc))
+    if skipped is not None:
+        skipped.extend(left_out)
     if not runs:
-        raise ConfigError(f"no complete runs (metrics.json) under {root}")
+        why = f" ({len(left_out)} left out; first: {left_out[0]})" if left_out else ""
+        raise ConfigError(f"no complete runs (metrics.json) under {root}{why}")
     return runs
+
+
+def paper_warnings(runs: Iterable[dict[str, Any]]) -> list[str]:
+    """Why runs are not comparable with the paper's Table 2 (400 s, reference switch at 160 s).
+
+    Returns
+    -------
+    list of str
+        One line per reason: runs of another duration than the paper's
+        400 s, and runs that end before the reference's switch to its moving
+        phase (their metrics hold only the static phase).
+    """
+    durations, short = {}, 0
+    for r in runs:
+        s = r["scenario"]
+        durations[s["duration"]] = durations.get(s["duration"], 0) + 1
+        short += s["duration"] <= s["reference"]["switch_time"]
+    out = []
+    other = {d: k for d, k in durations.items() if d != PAPER_DURATION}
+    if other:
+        listed = ", ".join(f"{k} of {d:g} s" for d, k in sorted(other.items()))
+        out.append(f"{sum(other.values())} of {sum(durations.values())} runs do not last the "
+                   f"paper's {PAPER_DURATION:g} s ({listed})")
+    if short:
+        out.append(f"{short} runs end before the reference's switch to its moving phase (their "
+                   "metrics cover the static reference only)")
+    if out:
+        out[-1] += "; those cells are not comparable with the paper's values"
+    return out
 
 
 def _flatten(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -263,6 +336,13 @@ _CSV_HEADER = ["group", "model", "m", "n", "seeds", "L_mu_mean", "L_mu_std", "L_
                "paper_L_mu", "paper_L_sigma", "paper_colour", "agrees"]
 
 
+def _cell_text(value: Any) -> Any:
+    """A CSV cell that a spreadsheet will not run as a formula (text starting = + - @)."""
+    if isinstance(value, str) and value[:1] in ("=", "+", "-", "@", "\t", "\r"):
+        return "'" + value
+    return value
+
+
 def _csv(groups: list[Group]) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
@@ -272,7 +352,7 @@ def _csv(groups: list[Group]) -> str:
             c = g.cells[key]
             p = c.paper or ("", "", "")
             sc = c.seed_colours
-            w.writerow([g.label, c.model, c.m, c.n, len(c.seeds), repr(c.mu[0]), repr(c.mu[1]),
+            w.writerow([_cell_text(g.label), c.model, c.m, c.n, len(c.seeds), repr(c.mu[0]), repr(c.mu[1]),
                         repr(c.sigma[0]), repr(c.sigma[1]), c.colour, sc["green"], sc["yellow"],
                         sc["red"], p[0], p[1], p[2],
                         "" if c.agrees is None else str(c.agrees).lower()])

@@ -1,24 +1,35 @@
 """Every bad input gets one clear line and exit code 2 (CLI) or ConfigError (API).
 
-The cases live in physherd.tools.badinput; docs/reliability.md is generated from
-them and checked here to be current.
+The cases live in tests/badinput_catalogue.py; docs/reliability.md is generated
+from them (docs/scripts/reliability_table.py) and checked here to be current.
 """
 
+import importlib.util
+import json
 from pathlib import Path
 
 import pytest
 
-from physherd.tools.badinput import CASES, FAULTS, run_case
-from physherd.tools.reliability_table import COMMAND, collect, row
+from tests.badinput_catalogue import CASES, FAULTS, leftovers, run_case
 
-DOC = Path(__file__).resolve().parents[1] / "docs" / "reliability.md"
+ROOT = Path(__file__).resolve().parents[1]
+DOC = ROOT / "docs" / "reliability.md"
+
+
+def _table_script():
+    spec = importlib.util.spec_from_file_location("reliability_table",
+                                                  ROOT / "docs" / "scripts" / "reliability_table.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 def test_catalogue_is_big_and_covers_every_kind():
     kinds = {c.kind for c in CASES}
-    assert kinds == {"CLI flag", "scenario file", "Python API", "file system"}
-    assert len(CASES) >= 30
+    assert kinds == {"CLI flag", "scenario file", "Python API", "file system", "saved run"}
+    assert len(CASES) >= 200
     assert {c.fault for c in CASES if c.fault} == set(FAULTS)
+    assert len({(c.call, c.files, c.fault) for c in CASES}) == len(CASES)  # no case twice
 
 
 @pytest.mark.parametrize("case", CASES, ids=[f"{i}-{c.call[:40]}" for i, c in enumerate(CASES, 1)])
@@ -30,8 +41,10 @@ def test_bad_input_gets_one_clear_line(case, tmp_path):
     else:
         assert outcome == case.code, message
     lines = message.strip().splitlines()
-    assert len(lines) == 1, message
-    assert case.expect in lines[0]
+    assert len(lines) == (1 if case.expect else 0), message
+    if case.expect:
+        assert case.expect in lines[0]
+    assert leftovers(case, tmp_path) == []
 
 
 @pytest.mark.parametrize("fault", ["disk full at fsync", "disk full at write"])
@@ -54,22 +67,23 @@ def test_failed_write_keeps_the_previous_result(tmp_path):
 
 
 def test_reliability_doc_is_current():
+    table = _table_script()
     text = DOC.read_text(encoding="utf-8")
-    assert COMMAND in text
+    assert table.COMMAND in text
+    results = table.collect()
     stale = []
-    for i, (case, outcome, message) in enumerate(collect(), 1):
-        line = row(i, case, outcome, message)
+    for i, (case, outcome, message) in enumerate(results, 1):
+        line = table.row(i, case, outcome, message)
         if case.volatile:
             line = line.split(" | ")[0] + " | "  # machine-specific figures: the row must exist
         if line not in text:
             stale.append(line)
-    assert not stale, f"docs/reliability.md is stale; regenerate with `{COMMAND}`:\n" + "\n".join(stale)
+    assert not stale, f"docs/reliability.md is stale; regenerate with `{table.COMMAND}`:\n" + "\n".join(stale)
+    assert f"\n{len(CASES)} cases: " in text
 
 
 def test_full_disk_for_the_trajectory_still_saves_the_metrics(tmp_path):
-    import json
-
-    case = next(c for c in CASES if c.fault == "disk full for the trajectory")
+    case = next(c for c in CASES if c.fault == "disk full for the trajectory" and not c.files)
     outcome, message = run_case(case, tmp_path)
     assert outcome == 2 and "metrics.json was saved without it" in message
     out = tmp_path / "out"

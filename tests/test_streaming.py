@@ -33,7 +33,7 @@ def test_streamed_npz_equals_in_memory(tmp_path, record_every, float32):
 def test_streaming_recorder_keeps_no_evader_array(tmp_path):
     rec = StreamingRecorder(tmp_path / "trajectory.npz", 100, 5000, 4, np.zeros(5000))
     assert rec.evaders.nbytes == 0
-    assert rec.spool_path is not None and rec.spool_path.exists()
+    assert not any(tmp_path.iterdir())  # the spool has no name: a killed run leaves nothing
     rec.close()
     rec.close()
     assert not any(tmp_path.iterdir())

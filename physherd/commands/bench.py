@@ -7,6 +7,8 @@ import json
 from typing import Any
 
 from ..errors import ConfigError
+from ..preflight import check_run
+from ..scenario import MAX_STEPS
 from .run import add_scenario_arguments, scenario_from_args
 
 __all__ = ["register", "int_list", "format_result"]
@@ -68,6 +70,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
     if args.steps < 1:
         raise ConfigError(f"--steps must be >= 1, got {args.steps}")
+    if args.steps > MAX_STEPS:
+        raise ConfigError(f"--steps must be <= {MAX_STEPS:.0e}, got {args.steps}")
     if args.warmup < 0:
         raise ConfigError(f"--warmup must be >= 0, got {args.warmup}")
     if args.record_every < 1:
@@ -77,7 +81,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     base = scenario_from_args(args)
     for m in evaders:  # validate every size before timing any
         for n in herders:
-            base.replace({"herd.count": m, "herders.count": n})
+            check_run(base.replace({"herd.count": m, "herders.count": n}), trajectory=False)
     if not args.json:
         print(f"physherd bench: {base.backend} backend, {base.herd.model} herd, "
               f"{args.steps} periods after {args.warmup} warm-up, one thread")

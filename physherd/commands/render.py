@@ -80,8 +80,10 @@ def cmd_render(args: argparse.Namespace) -> int:
     run = load_run(args.dir)
     if args.video:
         from ..render.renderer import render_run
+        from ..render.settings import check_frames
         from ..render.video import open_video
 
+        check_frames(float(run.t[-1]), settings)
         frames = render_run(run, open_video(args.video, settings), settings)
         print(f"wrote {args.video}: {frames} frames, {settings.size[0]}x{settings.size[1]}, "
               f"{frames / settings.fps:.1f} s at {settings.fps:g} fps ({settings.codec})")

@@ -14,7 +14,7 @@ from ..progress import ProgressBar
 from ..scenario import BACKENDS, HERD_MODELS, Scenario, load_scenario
 from .render import add_video_arguments, check_video_flags, video_settings_from_args
 
-__all__ = ["register", "scenario_from_args", "add_scenario_arguments"]
+__all__ = ["register", "scenario_from_args", "add_scenario_arguments", "parse_set_value"]
 
 
 def add_scenario_arguments(p: argparse.ArgumentParser) -> None:
@@ -47,16 +47,40 @@ _FLAG_KEYS = {
 }
 
 
-def _parse_value(text: str) -> Any:
+#: Longest accepted ``--set`` value [characters].
+MAX_SET_VALUE = 10_000
+
+
+def parse_set_value(text: str, key: str) -> Any:
+    """A ``--set`` value: a TOML value (number, bool, string, array, inline table), else the text.
+
+    Raises
+    ------
+    ConfigError
+        If the value holds a line break or another control character (it would
+        end the TOML value and start new keys), is longer than
+        :data:`MAX_SET_VALUE`, or nests more than
+        :data:`~physherd.parsing.MAX_DEPTH` levels.
+    """
+    from ..parsing import MAX_DEPTH, check_depth
+
+    if any(ord(c) < 32 or ord(c) == 127 for c in text):
+        raise ConfigError(f"--set {key}: the value must be one line without control characters")
+    if len(text) > MAX_SET_VALUE:
+        raise ConfigError(f"--set {key}: the value is {len(text)} characters long, "
+                          f"more than {MAX_SET_VALUE}")
     try:
-        return tomllib.loads(f"v = {text}")["v"]
+        data = tomllib.loads(f"v = {text}")
     except tomllib.TOMLDecodeError:
         return text
+    except RecursionError:
+        raise ConfigError(f"--set {key}: nested more than {MAX_DEPTH} levels deep") from None
+    return check_depth(data, f"--set {key}")["v"]
 
 
 def scenario_from_args(args: argparse.Namespace) -> Scenario:
     """The scenario the flags describe: file (or defaults), then flags, then --set."""
-    base = load_scenario(args.scenario) if args.scenario else Scenario()
+    base = load_scenario(args.scenario) if args.scenario is not None else Scenario()
     overrides: dict[str, Any] = {}
     for flag, key in _FLAG_KEYS.items():
         value = getattr(args, flag, None)
@@ -66,7 +90,7 @@ def scenario_from_args(args: argparse.Namespace) -> Scenario:
         key, sep, value = item.partition("=")
         if not sep or not key.strip():
             raise ConfigError(f"--set expects KEY=VALUE, got {item!r}")
-        overrides[key.strip()] = _parse_value(value.strip())
+        overrides[key.strip()] = parse_set_value(value.strip(), key.strip())
     return base.replace(overrides) if overrides else base
 
 
@@ -96,17 +120,28 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=cmd_run)
 
 
+_PAPER_UNITS = "the paper's 10 m units"
+
+
+def _metric(metrics: dict[str, Any], key: str, unit: str, paper_unit: str) -> str:
+    """A metric in SI and paper units, or "undefined" (NaN or null: no instant in its window)."""
+    value, paper = metrics[key], metrics[f"{key}_paper"]
+    if value is None or value != value:
+        return "undefined (no instant in the metrics window)"
+    return f"{value:.4g} {unit:<5} ({paper:.3g} in {paper_unit})"
+
+
 def summary(metrics: dict[str, Any], s: Scenario, out: Path) -> str:
-    """The short human summary of a run."""
+    """The short human summary of a run (undefined metrics and class shown as "undefined")."""
     lines = [
         f"{s.herd.model} herd, m={s.herd.count}, n={s.herders.count}, seed {s.seed}, "
         f"{s.backend}: {metrics['steps']} steps ({metrics['steps'] * s.dt:g} s simulated) "
         f"in {metrics['wall_seconds']:.1f} s",
-        f"  L_mu    = {metrics['L_mu']:.4g} m     ({metrics['L_mu_paper']:.3g} in the paper's 10 m units)",
-        f"  L_sigma = {metrics['L_sigma']:.4g} m^2   ({metrics['L_sigma_paper']:.3g} in (10 m)^2)",
-        f"  class   = {metrics['success']}, escaped {metrics['escaped']} "
+        f"  L_mu    = {_metric(metrics, 'L_mu', 'm', _PAPER_UNITS)}",
+        f"  L_sigma = {_metric(metrics, 'L_sigma', 'm^2', '(10 m)^2')}",
+        f"  class   = {metrics['success'] or 'undefined'}, escaped {metrics['escaped']} "
         f"(farther than {metrics['escape_radius']:g} m), window {metrics['window'][0]:g}-"
-        f"{metrics['window'][1]:g} s",
+        f"{metrics['window'][1]:g} s ({metrics.get('window_samples', '?')} instants)",
         f"  max speed: herders {metrics['max_herder_speed']:.3f} m/s, "
         f"evaders {metrics['max_evader_speed']:.3f} m/s",
     ]
@@ -114,6 +149,26 @@ def summary(metrics: dict[str, Any], s: Scenario, out: Path) -> str:
         lines.append(f"  INCOMPLETE: {metrics.get('stop_reason', 'stopped early')}")
     lines.append(f"  results in {out}/")
     return "\n".join(lines)
+
+
+def _open_video(args: argparse.Namespace, s: Scenario) -> Any:
+    """The :class:`~physherd.render.renderer.LiveVideo` of ``--video``, or None without it.
+
+    A video that cannot be written (an unwritable path, a codec that refuses
+    the settings, a full disk) does not stop the run: its results come first,
+    and the one error line at the end names the video's problem.
+    """
+    if not args.video:
+        return None
+    from ..render.renderer import LiveVideo
+    from ..render.settings import check_frames, check_video_path
+    from ..render.video import require_codec
+
+    settings = video_settings_from_args(args)
+    check_frames(s.duration, settings)
+    check_video_path(args.video)
+    require_codec(settings.codec)
+    return LiveVideo(s, args.video, settings, record_every=args.record_every, float32=args.float32)
 
 
 def cmd_run(args: argparse.Namespace) -> int:
@@ -127,23 +182,13 @@ def cmd_run(args: argparse.Namespace) -> int:
     check_gains(s.controller.F, s.controller.H)
     check_run(s, not args.no_trajectory, args.record_every, args.float32)
     check_video_flags(args)
-    video = None
-    if args.video:
-        from ..render.renderer import LiveVideo
-        from ..render.settings import check_video_path
-        from ..render.video import require_codec
-
-        settings = video_settings_from_args(args)
-        check_video_path(args.video)
-        require_codec(settings.codec)
-    out = ensure_dir(args.out or default_out(s))
-    if args.video:
-        # a video that cannot be written does not stop the run: its results come first
-        video = LiveVideo(s, args.video, settings, record_every=args.record_every,
-                          float32=args.float32)
-        if video.error:
-            print(f"physherd run: warning: {video.error}; simulating without video",
-                  file=sys.stderr)
+    video = _open_video(args, s)
+    try:
+        out = ensure_dir(args.out if args.out is not None else default_out(s))
+    except ConfigError:
+        if video is not None:
+            video.abort()
+        raise
     bar = ProgressBar(s.steps, label="physherd run", enabled=None if not args.quiet else False)
 
     def on_step(k: int, obs: Any, cmd: Any) -> None:

@@ -114,7 +114,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
                 if outcome.ok:
                     ok += 1
                     m = outcome.metrics
-                    line = (f"{outcome.name}: {m['success']}, L_mu {m['L_mu_paper']:.3g} | "
+                    line = (f"{outcome.name}: {m['success'] or 'undefined'}, L_mu {m['L_mu_paper']:.3g} | "
                             f"L_sigma {m['L_sigma_paper']:.3g} (paper units), "
                             f"{m['wall_seconds']:.1f} s")
                 else:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 __all__ = ["register", "cmd_table"]
 
@@ -25,12 +26,18 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def cmd_table(args: argparse.Namespace) -> int:
     from ..io import atomic_write
-    from ..table import compare, group_runs, load_runs, render
+    from ..table import compare, group_runs, load_runs, paper_warnings, render
 
-    runs = [r for d in args.dirs for r in load_runs(d)]
+    skipped: list[str] = []
+    runs = [r for d in args.dirs for r in load_runs(d, skipped)]
+    warnings = paper_warnings(runs)
+    if skipped:
+        warnings.insert(0, f"{len(skipped)} metrics.json left out (first: {skipped[0]})")
+    if warnings:  # one line, like an error
+        print(f"physherd table: warning: {'; '.join(warnings)}", file=sys.stderr)
     groups = group_runs(runs)
     text = compare(groups, args.paper_failures) if args.compare else render(groups, args.format)
-    if args.out:
+    if args.out is not None:
         atomic_write(args.out, lambda fh: fh.write(text.encode("utf-8")))
     else:
         print(text, end="")

@@ -9,7 +9,6 @@ Both carry exactly the recorded values, so both give the same frames.
 from __future__ import annotations
 
 import json
-import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -96,6 +95,8 @@ class SavedRun:
         The contents of ``trajectory.npz`` (layout in :mod:`physherd.recorder`).
     metrics : dict, optional
         The run's ``metrics.json``, if there is one.
+    scenario : Scenario, optional
+        The scenario of ``arrays["scenario"]``, if already parsed.
 
     Attributes
     ----------
@@ -110,11 +111,11 @@ class SavedRun:
     """
 
     def __init__(self, arrays: dict[str, np.ndarray],
-                 metrics: dict[str, Any] | None = None) -> None:
+                 metrics: dict[str, Any] | None = None, scenario: Scenario | None = None) -> None:
         self.arrays = arrays
         self.metrics = metrics
-        self.scenario = Scenario.from_dict(json.loads(str(arrays["scenario"])),
-                                           source="trajectory.npz")
+        self.scenario = scenario if scenario is not None else Scenario.from_dict(
+            json.loads(str(arrays["scenario"])), source="trajectory.npz")
         self.t = np.asarray(arrays["t"], dtype=np.float64)
         self.evader_models = np.asarray(arrays["evader_models"], dtype=np.intp)
         self.complete = bool(arrays["complete"]) if "complete" in arrays else True
@@ -152,35 +153,44 @@ class SavedRun:
         return k
 
 
+def _same_scenario(data: Any, scenario: Scenario) -> bool:
+    """Whether metrics.json's ``scenario`` member describes ``scenario``."""
+    try:
+        return Scenario.from_dict(data, source="metrics.json") == scenario
+    except ConfigError:
+        return False
+
+
 def load_run(folder: str | Path) -> SavedRun:
-    """Load ``folder/trajectory.npz`` written by ``physherd run --out folder``.
+    """Load ``folder/trajectory.npz`` written by ``physherd run --out folder``, validated.
+
+    Every member of the archive is checked against the schema of
+    :mod:`physherd.render.trajectory_file`; ``folder/metrics.json``, if there
+    is one, must be a JSON object (at most 1 MiB) whose ``scenario`` is the
+    trajectory's (else the two files are from different runs).
 
     Raises
     ------
     ConfigError
-        If the folder has no readable trajectory (e.g. a ``--no-trajectory`` run).
+        If the folder has no readable trajectory (e.g. a ``--no-trajectory``
+        run), the archive is damaged or breaks the schema, or metrics.json is
+        not the same run's.
     """
+    from ..parsing import loads_json, read_regular_file
+    from .trajectory_file import read_trajectory
+
     path = Path(folder) / "trajectory.npz"
     if not path.is_file():
         raise ConfigError(f"{path} not found: render needs a run saved by "
                           "'physherd run --out DIR' (without --no-trajectory)")
-    if not zipfile.is_zipfile(path):
-        raise ConfigError(f"cannot read {path}: not an .npz archive")
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            arrays = {k: z[k] for k in z.files}
-    except (OSError, ValueError) as exc:
-        raise ConfigError(f"cannot read {path}: {exc}") from None
-    missing = {"t", "evaders", "herders", "reference", "controlled", "centres",
-               "hull_offsets", "hull_vertices", "hull_labels", "evader_models",
-               "scenario"} - set(arrays)
-    if missing:
-        raise ConfigError(f"{path} lacks {', '.join(sorted(missing))}")
-    if len(arrays["t"]) == 0:
-        raise ConfigError(f"{path} holds no recorded instant")
+    arrays, scenario = read_trajectory(path)
+    metrics_path = Path(folder) / "metrics.json"
     metrics = None
-    try:
-        metrics = json.loads((Path(folder) / "metrics.json").read_text())
-    except (OSError, ValueError):
-        pass
-    return SavedRun(arrays, metrics)
+    if metrics_path.exists():
+        metrics = loads_json(read_regular_file(metrics_path, "metrics file"), str(metrics_path))
+        if not isinstance(metrics, dict):
+            raise ConfigError(f"{metrics_path}: expected a JSON object, got {type(metrics).__name__}")
+        if not _same_scenario(metrics.get("scenario"), scenario):
+            raise ConfigError(f"{metrics_path} and {path} are not from the same run "
+                              "(their scenarios differ); rerun or remove metrics.json")
+    return SavedRun(arrays, metrics, scenario)

@@ -16,7 +16,7 @@ from pathlib import Path
 from ..errors import ConfigError
 
 __all__ = ["VideoSettings", "CAMERAS", "CODECS", "VIDEO_SUFFIXES", "parse_size", "frame_count",
-           "check_video_path", "TIME_SLACK"]
+           "check_frames", "check_video_path", "TIME_SLACK", "MAX_SIZE", "MAX_FPS", "MAX_FRAMES"]
 
 CAMERAS = ("fit", "follow")
 CODECS = ("mp4v", "h264")
@@ -37,6 +37,29 @@ def parse_size(text: str) -> tuple[int, int]:
 
 #: Slack [s] when comparing a frame's time with the last instant of a run.
 TIME_SLACK = 1e-6
+#: Largest frame accepted (8K UHD) [pixels].
+MAX_SIZE = (7680, 4320)
+#: Largest frame rate accepted [frames per second].
+MAX_FPS = 1000.0
+#: Most frames one video may have (11 hours at 25 fps).
+MAX_FRAMES = 1_000_000
+
+
+def check_frames(duration: float, settings: "VideoSettings") -> int:
+    """The frame count of a video of a run ending at ``duration`` [s], if at most MAX_FRAMES.
+
+    Raises
+    ------
+    ConfigError
+        If the video would have more than :data:`MAX_FRAMES` frames (a tiny
+        ``--speed`` or a huge ``--fps``), before any frame is drawn.
+    """
+    estimate = (duration + TIME_SLACK) * settings.fps / settings.speed
+    if not estimate <= MAX_FRAMES:
+        raise ConfigError(f"the video would have {estimate:.3g} frames (--speed {settings.speed:g}, "
+                          f"--fps {settings.fps:g}, {duration:g} s), more than {MAX_FRAMES}; "
+                          "raise --speed or lower --fps")
+    return frame_count(duration, settings.speed, settings.fps)
 
 
 def frame_count(duration: float, speed: float, fps: float) -> int:
@@ -84,12 +107,16 @@ class VideoSettings:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise ConfigError(f"--{name} must be a number > 0, got {v!r}")
+        if self.fps > MAX_FPS:
+            raise ConfigError(f"--fps must be <= {MAX_FPS:g}, got {self.fps!r}")
         if not (isinstance(self.trail, (int, float)) and math.isfinite(self.trail)
                 and self.trail >= 0):
             raise ConfigError(f"--trail must be a number >= 0, got {self.trail!r}")
         w, h = self.size
         if w < 320 or h < 180 or w % 2 or h % 2:
             raise ConfigError(f"--size must be even and at least 320x180, got {w}x{h}")
+        if w > MAX_SIZE[0] or h > MAX_SIZE[1]:
+            raise ConfigError(f"--size must be at most {MAX_SIZE[0]}x{MAX_SIZE[1]}, got {w}x{h}")
         if self.camera not in CAMERAS:
             raise ConfigError(f"--camera must be one of {', '.join(CAMERAS)}; got {self.camera!r}")
         if self.codec not in CODECS:

@@ -55,10 +55,16 @@ class FrameList:
 
 
 class _CvWriter:
-    def __init__(self, path: str, fps: float, size: tuple[int, int]) -> None:
-        self.writer = cv2.VideoWriter(path, cv2.VideoWriter_fourcc(*"mp4v"), float(fps), size)
+    def __init__(self, path: str, fps: float, size: tuple[int, int], shown: Path) -> None:
+        level = cv2.utils.logging.getLogLevel()
+        cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_SILENT)  # one line, ours
+        try:
+            self.writer = cv2.VideoWriter(path, cv2.VideoWriter_fourcc(*"mp4v"), float(fps), size)
+        finally:
+            cv2.utils.logging.setLogLevel(level)
         if not self.writer.isOpened():
-            raise ConfigError(f"OpenCV cannot write an mp4v video to {path}")
+            raise ConfigError(f"OpenCV cannot write an mp4v video of {size[0]}x{size[1]} at "
+                              f"{fps:g} fps to {shown}; check --size and --fps")
 
     def write(self, frame: np.ndarray) -> None:
         self.writer.write(frame)
@@ -197,7 +203,7 @@ class VideoFile:
         self._tmp: str | None = tmp
         try:
             encoder = (_AvWriter(tmp, fps, size, crf) if codec == "h264"
-                       else _CvWriter(tmp, fps, size))
+                       else _CvWriter(tmp, fps, size, self.path))
             self._writer = _EncoderThread(encoder, (size[1], size[0], 3))
         except BaseException:
             self._discard()

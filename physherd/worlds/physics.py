@@ -104,17 +104,50 @@ class PhysicsWorld(World):
         m, n = len(evaders), len(herders)
         self._m, self._n = m, n
         self._h = s.dt / p.substeps
-        kinematic = p.herder_mode == "kinematic"
         self.robot = make_robot(s)
         self._constrained = type(self.robot).constrain is not RobotModel.constrain
         self.robot.reset(initial_headings(np.asarray(herders, dtype=float), s.herders.center))
+        self.space = self._make_space()
+        bodies = self._add_bodies(evaders, herders)
+        segments = self._add_walls()
+        ids = self._map_rows(bodies)
+        self._bodies = bodies                             # keep the bodies alive
+        self._make_buffers()
+        self._set_gains()
+        # contact statistics: herder and wall bodies by id; the radii sum of a
+        # touching pair by [a is a herder, b is a herder]
+        self._herder_ids_sorted = np.sort(ids[m:])
+        self._walls = bool(segments)
+        # (only read when there are walls: reading space.static_body creates it)
+        self._static_id = np.uintp(self.space.static_body.id if segments else 0)
+        r_e, r_h = p.evader_radius, p.herder_radius
+        self._radius_sum = np.array([[r_e + r_e, r_e + r_h], [r_h + r_e, r_h + r_h]])
+        self._equal_radii = r_e == r_h
+        self._state = np.zeros((self._R, 4))              # [x, y, vx, vy] per row
+        self._state[self._all_rows, :2] = np.concatenate([evaders, herders])
+        self._target = np.zeros((self._R, 2))
+        self._mean_vel = np.zeros((self._R, 2))
+        self._sq_max = np.zeros(self._R)                  # largest squared speeds
+        self._sq_max_unclamped = np.zeros(self._R)
+        self._velocity_changed = True
+        self._stats = {"contacts_sum": 0, "contacts_max": 0, "samples": 0,
+                       "min_ratio": math.inf, "max_penetration": 0.0,
+                       "herder_impulse": 0.0, "herder_contacts_sum": 0}
+        self._settle()
 
+    def _make_space(self) -> pymunk.Space:
+        """The space: 10 solver iterations, collision slop ``slop`` x the smallest radius."""
+        p = self.scenario.physics
         space = pymunk.Space()
         space.iterations = 10
         radii = [r for r in (p.evader_radius, p.herder_radius) if r > 0]
         space.collision_slop = p.slop * min(radii) if radii else 0.0
-        self.space = space
+        return space
 
+    def _add_bodies(self, evaders: np.ndarray, herders: np.ndarray) -> list[pymunk.Body]:
+        """One disc per evader, then per herder (this order fixes the body ids)."""
+        p, space = self.scenario.physics, self.space
+        kinematic = p.herder_mode == "kinematic"
         bodies: list[pymunk.Body] = []
         for xy in np.asarray(evaders, dtype=float):
             b = pymunk.Body(p.evader_mass, math.inf)
@@ -138,7 +171,7 @@ class PhysicsWorld(World):
                 space.add(c)
             bodies.append(b)
         self._herder_touching = 0
-        if p.herder_radius > 0 and n:
+        if p.herder_radius > 0 and len(herders):
             def begin(arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
                 self._herder_touching += 1
 
@@ -146,30 +179,45 @@ class PhysicsWorld(World):
                 self._herder_touching -= 1
 
             space.on_collision(HERDER, None, begin=begin, separate=separate)
+        return bodies
+
+    def _add_walls(self) -> list[tuple[Any, Any]]:
+        """The wall segments and the closed arena as static segments; returns them."""
+        p = self.scenario.physics
         segments = list(p.walls)
         if p.arena:
             ring = list(p.arena)
             segments += list(zip(ring, ring[1:] + ring[:1]))
         for a, b2 in segments:
-            w = pymunk.Segment(space.static_body, a, b2, p.wall_thickness)
+            w = pymunk.Segment(self.space.static_body, a, b2, p.wall_thickness)
             w.friction, w.elasticity, w.collision_type = p.wall_friction, 0.0, WALL
-            space.add(w)
+            self.space.add(w)
+        return segments
 
-        # The batch interface lists the bodies in the space's order (here: insertion
-        # order, then the static body); state is kept in that row order and mapped
-        # to evader/herder indices by body id.
+    def _map_rows(self, bodies: list[pymunk.Body]) -> np.ndarray:
+        """The body ids; sets each body's row in the batch interface's order.
+
+        The batch interface lists the bodies in the space's order (here:
+        insertion order, then the static body); state is kept in that row order
+        and mapped to evader/herder indices by body id.
+        """
+        m, n = self._m, self._n
         ids = np.array([b.id for b in bodies], dtype=np.uintp)
         buf = pb.Buffer()
-        pb.get_space_bodies(space, pb.BodyFields.BODY_ID, buf)
+        pb.get_space_bodies(self.space, pb.BodyFields.BODY_ID, buf)
         order = np.frombuffer(buf.int_buf(), dtype=np.uintp).copy()
         row_of = {int(i): r for r, i in enumerate(order)}
         rows = np.array([row_of[int(i)] for i in ids])
+        self._all_rows = rows
         self._ev_rows, self._hd_rows = rows[:m], rows[m:]
         if np.array_equal(rows, np.arange(m + n)):  # the usual order: slices, no gathers
             self._ev_rows, self._hd_rows = slice(0, m), slice(m, m + n)
-        R = len(order)
-        self._bodies = bodies                             # keep the bodies alive
+        self._R = len(order)
+        return ids
 
+    def _make_buffers(self) -> None:
+        """The batch buffers of the R rows (every body, and the static body if it exists)."""
+        R = self._R
         self._get = pb.Buffer()
         self._set_arr = np.zeros((R, 4))
         self._set = pb.Buffer()
@@ -180,8 +228,13 @@ class PhysicsWorld(World):
         self._half = pb.Buffer()                          # one field (positions or velocities) read
         self._arb = pb.Buffer()
 
+    def _set_gains(self) -> None:
+        """Per-row drag gains, imposed-velocity masks and speed limits."""
+        s, p = self.scenario, self.scenario.physics
+        kinematic = p.herder_mode == "kinematic"
+
         def per_row(evader_value: float, herder_value: float, other: float) -> np.ndarray:
-            out = np.full(R, other)
+            out = np.full(self._R, other)
             out[self._ev_rows], out[self._hd_rows] = evader_value, herder_value
             return out
 
@@ -194,30 +247,9 @@ class PhysicsWorld(World):
         self._gain2 = np.repeat(self._gain[:, None], 2, axis=1)
         self._impose2 = np.repeat(self._impose[:, None], 2, axis=1)
         self._any_impose = bool(self._impose.any())
-        self._diff = np.zeros((R, 2))
+        self._diff = np.zeros((self._R, 2))
         self._vmax = per_row(s.herd.v_max, s.herders.v_max, np.inf)
         self._vmax2_low = self._vmax ** 2 * (1.0 - 1e-12)
-        # contact statistics: herder and wall bodies by id; the radii sum of a
-        # touching pair by [a is a herder, b is a herder]
-        self._herder_ids_sorted = np.sort(ids[m:])
-        self._walls = bool(segments)
-        # (only read when there are walls: reading space.static_body creates it)
-        self._static_id = np.uintp(space.static_body.id if segments else 0)
-        r_e, r_h = p.evader_radius, p.herder_radius
-        self._radius_sum = np.array([[r_e + r_e, r_e + r_h], [r_h + r_e, r_h + r_h]])
-        self._equal_radii = r_e == r_h
-
-        self._state = np.zeros((R, 4))                    # [x, y, vx, vy] per row
-        self._state[rows, :2] = np.concatenate([evaders, herders])
-        self._target = np.zeros((R, 2))
-        self._mean_vel = np.zeros((R, 2))
-        self._sq_max = np.zeros(R)                        # largest squared speeds
-        self._sq_max_unclamped = np.zeros(R)
-        self._velocity_changed = True
-        self._settle()
-        self._stats = {"contacts_sum": 0, "contacts_max": 0, "samples": 0,
-                       "min_ratio": math.inf, "max_penetration": 0.0,
-                       "herder_impulse": 0.0, "herder_contacts_sum": 0}
 
     def _max_penetration(self) -> float:
         self._arb.clear()
@@ -246,6 +278,7 @@ class PhysicsWorld(World):
                 space.step(self._h)
                 self._settle_steps += 1
             space.collision_bias, space.collision_slop = bias, slop
+            self._contacts(sample=False)  # the settled state: the run's first instant
             self._set_arr[:] = 0.0
             pb.set_space_bodies(space, _SET, self._set)
             self._read()
@@ -308,8 +341,16 @@ class PhysicsWorld(World):
             self._velocity_changed = self._velocity_changed or bool((scale < 1.0).any())
         np.maximum(self._sq_max, sq, out=self._sq_max)
 
-    def _contacts(self) -> None:
+    def _contacts(self, sample: bool = True) -> None:
         """Contact statistics of the last sub-step from pymunk's arbiters.
+
+        pymunk computes a contact's distance (negative: overlap) from the two
+        bodies' positions after the step's position update, which are the
+        positions the step ends with (the contact solver changes velocities
+        only), so the penetration and distance-ratio statistics are those of
+        the bodies' positions after every sub-step (a test recomputes them
+        from the positions).  ``sample=False`` (the settled initial state)
+        updates only those two, not the per-sub-step counts.
 
         Herders and walls are told apart by body id (a binary search in the n
         herder ids; a comparison with the static body's), herders only while
@@ -322,7 +363,7 @@ class PhysicsWorld(World):
         self._arb.clear()
         pb.get_space_arbiters(self.space, _ARB, self._arb)
         st = self._stats
-        st["samples"] += 1
+        st["samples"] += int(sample)
         ints = np.frombuffer(self._arb.int_buf(), dtype=np.uintp).reshape(-1, 3)
         live = ints[:, 2] > 0
         count = int(np.count_nonzero(live))
@@ -331,8 +372,9 @@ class PhysicsWorld(World):
         flt = np.frombuffer(self._arb.float_buf()).reshape(-1, 3)
         if count < len(ints):
             ints, flt = ints[live], flt[live]
-        st["contacts_sum"] += count
-        st["contacts_max"] = max(st["contacts_max"], count)
+        if sample:
+            st["contacts_sum"] += count
+            st["contacts_max"] = max(st["contacts_max"], count)
         dist = flt[:, 2]
         d_min = float(dist.min())
         st["max_penetration"] = max(st["max_penetration"], -d_min)
@@ -355,7 +397,7 @@ class PhysicsWorld(World):
             rsum = self._radius_sum[herder[:, 0].view(np.int8), herder[:, 1].view(np.int8)]
             ratio = (1.0 + dist / rsum).min(initial=math.inf)
         st["min_ratio"] = min(st["min_ratio"], float(ratio))
-        if any_herder:
+        if any_herder and sample:
             imp = flt[on_herder, :2]
             st["herder_impulse"] += float(np.sqrt(np.einsum("ij,ij->i", imp, imp)).sum())
             st["herder_contacts_sum"] += int(np.count_nonzero(on_herder))
@@ -434,8 +476,11 @@ class PhysicsWorld(World):
             ``physics_contacts_mean`` / ``physics_contacts_max``: touching
             contacts (walls included) per sub-step; ``physics_min_distance_ratio``:
             the smallest centre distance of two touching discs over the sum of
-            their radii (None if no two discs ever touched; < 1 is overlap);
-            ``physics_max_penetration`` [m] (walls included);
+            their radii, over the same instants (None if no two discs ever
+            touched; < 1 is overlap);
+            ``physics_max_penetration`` [m]: the largest overlap of two
+            touching bodies (walls included) after any sub-step or in the
+            settled initial state;
             ``physics_max_{evader,herder}_speed`` [m/s] after the clamp and
             ``..._unclamped`` before it; ``physics_herder_impulse`` [N s]: the
             sum of the contact impulses' norms on all herders;
