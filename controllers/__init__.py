@@ -1,23 +1,46 @@
-"""The paper's controller: dynamic assignment, Implicit Control and gain analysis.
+"""Herding controllers: the paper's algorithms as a library, and the controller registry.
 
+This package imports nothing from physherd.  It states what it needs of a
+run as protocols (:mod:`controllers.interface`) and keeps one registry per
+kind (:mod:`controllers.registry`).
+
+* :mod:`controllers.interface` — :class:`Observation`, :class:`Command`, the
+  :class:`Controller` and :class:`EvaderModel` protocols.
+* :mod:`controllers.registry` — :class:`Registry` and :class:`Parameter`.
+* :mod:`controllers.herding` — the paper's controller, Algorithm 1
+  (``controller.kind = "implicit"``).
 * :mod:`controllers.assignment` — convex hull, KMeans, furthest vertex
   (Eqs. 11-13, Algorithm 1 lines 2-10).
+* :mod:`controllers.assignment_variants` — two alternatives to Eq. 13's
+  choice, and the :data:`ASSIGNMENTS` registry.
 * :mod:`controllers.implicit` — Implicit Control with damped least squares
   (Eqs. 6-10).
-* :mod:`controllers.herding` — both together (Algorithm 1).
 * :mod:`controllers.kmeans` — scikit-learn's KMeans algorithm in numpy (the
-  default) or scikit-learn's own.
-* :mod:`controllers.assignment_variants` — two alternatives to Eq. 13's choice.
+  default) or scikit-learn's own, and the :data:`KMEANS` registry.
 * :mod:`controllers.regroup` — beyond the paper: herders out of range circle
   back behind the herd instead of following Implicit Control.
+* :mod:`controllers.geometry` — the speed clamp shared with the worlds.
 * :mod:`controllers.gains` — the stability condition on F and H and the
   desired closed loop's step-response figures (python-control; imported
   lazily, it is slow to load).
+
+A new controller is one module: a class with ``reset(scenario, rng, model)``
+and ``act(observation) -> Command``, registered with
+``@register_controller("name")``.
 """
 
+from __future__ import annotations
+
 from .assignment import Assignment, DynamicAssignment, convex_hull_vertices
+from .assignment_variants import ASSIGNMENTS
+from .geometry import saturate
 from .herding import HerdingController
-from .implicit import ImplicitController, saturate
+from .implicit import ImplicitController
+from .interface import Command, Controller, EvaderModel, Observation
+from .kmeans import KMEANS
+from .registry import CONTROLLERS, Parameter, ParameterError, Registry, register_controller
 
 __all__ = ["Assignment", "DynamicAssignment", "convex_hull_vertices", "HerdingController",
-           "ImplicitController", "saturate"]
+           "ImplicitController", "saturate", "Observation", "Command", "Controller",
+           "EvaderModel", "Parameter", "ParameterError", "Registry", "CONTROLLERS",
+           "ASSIGNMENTS", "KMEANS", "register_controller"]

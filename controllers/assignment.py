@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
-from .kmeans import DEFAULT_KMEANS, KMEANS_BACKENDS, kmeans
+from .kmeans import DEFAULT_KMEANS, KMEANS, kmeans
 
 __all__ = ["Assignment", "DynamicAssignment", "convex_hull_vertices", "furthest_per_cluster"]
 
@@ -96,17 +96,20 @@ class DynamicAssignment:
         n, the number of herders (upper bound on the clusters p).
     n_init : int
         KMeans restarts (scikit-learn ``n_init``).
-    kmeans : {"sklearn", "numpy"}
-        KMeans implementation (:mod:`controllers.kmeans`): scikit-learn's
-        own, the reference, or the same algorithm in numpy (the default:
-        faster on a few dozen points, equal up to rounding ties).
+    kmeans : str
+        KMeans implementation (:data:`controllers.kmeans.KMEANS`): ``"sklearn"``,
+        scikit-learn's own, the reference, or ``"numpy"``, the same
+        algorithm in numpy (the default: faster on a few dozen points, equal
+        up to rounding ties).
+
+    Raises
+    ------
+    ParameterError
+        If ``kmeans`` names no registered implementation.
     """
 
     def __init__(self, n_herders: int, n_init: int = 1, kmeans: str = DEFAULT_KMEANS) -> None:
-        if kmeans not in KMEANS_BACKENDS:
-            from physherd.errors import ConfigError  # (physherd imports this package)
-
-            raise ConfigError(f"kmeans must be one of {KMEANS_BACKENDS}, got {kmeans!r}")
+        KMEANS.get(kmeans)  # an unknown name raises ParameterError now, not mid-run
         self.n_herders = n_herders
         self.n_init = n_init
         self.kmeans = kmeans

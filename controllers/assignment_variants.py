@@ -24,13 +24,20 @@
 
 from __future__ import annotations
 
+from typing import Any, Union
+
 import numpy as np
 
 from .assignment import Assignment, DynamicAssignment, convex_hull_vertices, furthest_per_cluster
 from .kmeans import DEFAULT_KMEANS
 from .kmeans import kmeans as kmeans_centres
+from .registry import Registry
 
-__all__ = ["ASSIGNMENTS", "ConsistentAssignment", "OutlierAssignment", "make_assignment"]
+__all__ = ["ASSIGNMENTS", "AssignmentMethod", "ConsistentAssignment", "OutlierAssignment",
+           "make_assignment"]
+
+#: A dynamic-assignment method: ``assign(x, rng) -> Assignment`` each period.
+AssignmentMethod = Union[DynamicAssignment, "ConsistentAssignment", "OutlierAssignment"]
 
 
 def _lloyd(pts: np.ndarray, centres: np.ndarray, iterations: int
@@ -175,13 +182,23 @@ class OutlierAssignment(DynamicAssignment):
                           controlled=a.hull[rows])
 
 
-#: ``controller.assignment`` name -> assignment class.
-ASSIGNMENTS = {"paper": DynamicAssignment, "consistent": ConsistentAssignment,
-               "outlier": OutlierAssignment}
+#: Dynamic-assignment methods by name (``controller.assignment``): classes built as
+#: ``cls(n_herders, n_init, kmeans)``.
+ASSIGNMENTS: Registry[Any] = Registry("assignment method")
+ASSIGNMENTS.register("paper", DynamicAssignment)
+ASSIGNMENTS.register("consistent", ConsistentAssignment)
+ASSIGNMENTS.register("outlier", OutlierAssignment)
 
 
 def make_assignment(name: str, n_herders: int, n_init: int = 1, kmeans: str = DEFAULT_KMEANS
-                    ) -> DynamicAssignment | ConsistentAssignment | OutlierAssignment:
+                    ) -> AssignmentMethod:
     """The assignment method ``name`` (one of :data:`ASSIGNMENTS`) for ``n_herders``,
-    clustering with the KMeans implementation ``kmeans``."""
-    return ASSIGNMENTS[name](n_herders, n_init, kmeans)
+    clustering with the KMeans implementation ``kmeans``.
+
+    Raises
+    ------
+    ParameterError
+        If ``name`` or ``kmeans`` is not registered.
+    """
+    method: AssignmentMethod = ASSIGNMENTS.get(name)(n_herders, n_init, kmeans)
+    return method

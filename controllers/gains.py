@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from physherd.errors import ConfigError
+from .registry import ParameterError
 
 __all__ = ["StabilityReport", "stability_condition", "check_gains", "analyse_gains"]
 
@@ -61,10 +61,15 @@ def stability_condition(F: Any, H: Any) -> StabilityReport:
     Returns
     -------
     StabilityReport
+
+    Raises
+    ------
+    ParameterError
+        If F and H are not scalars or square matrices of the same size.
     """
     f, h = _as_matrix(F), _as_matrix(H)
     if f.shape != h.shape or f.ndim != 2 or f.shape[0] != f.shape[1]:
-        raise ConfigError("F and H must be scalars or square matrices of the same size")
+        raise ParameterError("F and H must be scalars or square matrices of the same size")
     eye = np.eye(f.shape[0])
     block = np.block([[-f, 0.5 * eye], [0.5 * eye, -h]])
     # eigenvalues scale with the matrix: scaling to unit size avoids overflow for huge gains
@@ -76,10 +81,10 @@ def stability_condition(F: Any, H: Any) -> StabilityReport:
 
 
 def check_gains(F: float, H: float) -> None:
-    """Raise :class:`~physherd.errors.ConfigError` if F and H break the condition."""
+    """Raise :class:`~controllers.registry.ParameterError` if F and H break the condition."""
     rep = stability_condition(F, H)
     if not rep.stable:
-        raise ConfigError(
+        raise ParameterError(
             f"gains F={F:g}, H={H:g} break the stability condition of Eq. 10: "
             f"[[-F, 0.5I], [0.5I, -H]] must be negative definite (needs F*H > 0.25; "
             f"largest eigenvalue {rep.eigenvalues.max():.4g})")

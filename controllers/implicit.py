@@ -11,7 +11,9 @@ herders' positions u (2n):
   where ``J_x = df_E/dx_E + F`` and ``J_u = df_E/du`` are analytic,
 * each herder's velocity saturated at v_max (norm clamp).
 
-Two models of f_E are offered: ``reduced`` (the authors': herder repulsion
+The controller needs of the evaders only f_E and its Jacobians
+(:class:`~controllers.interface.EvaderModel`).  Two models of f_E are
+offered: ``reduced`` (the authors': herder repulsion
 plus repulsion among the controlled evaders only) and ``full`` (the controlled
 evaders' real dynamics: repulsion from every evader, with the motion of the
 uncontrolled evaders entering dh/dt through their velocities).
@@ -21,83 +23,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from physherd.evaders import Herd, interaction_jacobian
+from .geometry import saturate
+from .interface import EvaderModel
 
-__all__ = ["ImplicitController", "saturate", "implicit_jacobians"]
-
-
-def saturate(v: np.ndarray, v_max: float) -> np.ndarray:
-    """Clamp the norm of each row of ``v`` to ``v_max``, keeping its direction.
-
-    Rows at or under ``v_max`` are returned unchanged; a non-finite row stays
-    non-finite (it is not clamped away, so the run's watchdog sees it).
-    """
-    speed = np.sqrt(np.einsum("ij,ij->i", v, v))
-    scale = np.ones_like(speed)
-    np.divide(v_max, speed, out=scale, where=speed > v_max)
-    return v * scale[:, None]
-
-
-def _blocks(b: np.ndarray) -> np.ndarray:
-    """(p, q, 2, 2) blocks -> (2p, 2q) matrix."""
-    p, q = b.shape[:2]
-    return b.transpose(0, 2, 1, 3).reshape(2 * p, 2 * q)
-
-
-def implicit_jacobians(herd: Herd, x: np.ndarray, u: np.ndarray, controlled: np.ndarray,
-                       model: str = "reduced"
-                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """f_E and its Jacobians for the controlled evaders (Eq. 9).
-
-    Parameters
-    ----------
-    herd : Herd
-        The herd's models and parameters.
-    x : ndarray, shape (m, 2)
-        All evader positions [m].
-    u : ndarray, shape (n, 2)
-        Herder positions [m].
-    controlled : ndarray of int, shape (p,)
-        The controlled evaders E.
-    model : {"reduced", "full"}
-        Which f_E the controller uses (module docstring).
-
-    Returns
-    -------
-    f_e : ndarray, shape (2p,)
-        Model velocity of the controlled evaders.
-    dfdx : ndarray, shape (2p, 2p)
-        ``df_E / dx_E``.
-    dfdu : ndarray, shape (2p, 2n)
-        ``df_E / du`` (= J_u).
-    drift : ndarray, shape (2p,)
-        ``sum_{k not in E} df_E/dx_k f_k``: the effect of the uncontrolled
-        evaders' motion (zero for the reduced model).
-    """
-    e = np.asarray(controlled)
-    p = len(e)
-    xe = x[e]
-    fh, g = herd.herder_gradient(xe, u, e)
-    if model == "reduced":
-        sources, self_index = xe, np.arange(p)
-    else:
-        sources, self_index = x, e
-    fe, self_block, cross = interaction_jacobian(xe, herd.gain[e], sources, self_index,
-                                                 herd.min_distance)
-    f = fh + fe
-    dfdx_blocks = cross[:, self_index] if model == "full" else cross
-    dfdx_blocks = dfdx_blocks.copy()
-    dfdx_blocks[np.arange(p), np.arange(p)] += self_block + g.sum(axis=1)
-    dfdx = _blocks(dfdx_blocks)
-    dfdu = _blocks(-g)
-    drift = np.zeros(2 * p)
-    if model == "full":
-        others = np.ones(len(x), dtype=bool)
-        others[e] = False
-        if np.any(others):
-            f_all = herd.velocity(x, u)
-            drift = np.einsum("pkab,kb->pa", cross[:, others], f_all[others]).reshape(-1)
-    return f.reshape(-1), dfdx, dfdu, drift
+__all__ = ["ImplicitController"]
 
 
 class ImplicitController:
@@ -134,7 +63,7 @@ class ImplicitController:
         self.model = model
         self.feedforward = feedforward
 
-    def velocity(self, herd: Herd, x: np.ndarray, u: np.ndarray, controlled: np.ndarray,
+    def velocity(self, herd: EvaderModel, x: np.ndarray, u: np.ndarray, controlled: np.ndarray,
                  reference: np.ndarray, reference_velocity: np.ndarray,
                  reference_acceleration: np.ndarray | None = None,
                  active: np.ndarray | None = None) -> np.ndarray:
@@ -142,8 +71,8 @@ class ImplicitController:
 
         Parameters
         ----------
-        herd : Herd
-            The herd model.
+        herd : EvaderModel
+            The evaders' model: f_E and its Jacobians (Eq. 9).
         x : ndarray, shape (m, 2)
             Evader positions [m].
         u : ndarray, shape (n, 2)
@@ -166,7 +95,7 @@ class ImplicitController:
         p = len(e)
         if p == 0:
             return np.zeros_like(u)
-        f, dfdx, ju, drift = implicit_jacobians(herd, x, u, e, self.model)
+        f, dfdx, ju, drift = herd.controlled_dynamics(x, u, e, self.model)
         xe = x[e].reshape(-1)
         h = f + self.F * (xe - np.tile(reference, p)) - np.tile(reference_velocity, p)
         jx = dfdx + self.F * np.eye(2 * p)

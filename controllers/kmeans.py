@@ -26,13 +26,17 @@ from __future__ import annotations
 
 import threading
 import warnings
+from collections.abc import Callable
 
 import numpy as np
 
-__all__ = ["DEFAULT_KMEANS", "KMEANS_BACKENDS", "kmeans", "lloyd_kmeans", "sklearn_kmeans"]
+from .registry import Registry
 
-#: ``controller.kmeans`` choices.
-KMEANS_BACKENDS = ("sklearn", "numpy")
+__all__ = ["DEFAULT_KMEANS", "KMEANS", "kmeans", "lloyd_kmeans", "sklearn_kmeans"]
+
+#: KMeans implementations by name (``controller.kmeans``): ``f(pts, k, n_init, seed) -> centres``.
+KMEANS: Registry[Callable[[np.ndarray, int, int, int], np.ndarray]] = Registry(
+    "KMeans implementation")
 
 #: The default ``controller.kmeans``: scikit-learn's algorithm in numpy.
 DEFAULT_KMEANS = "numpy"
@@ -188,10 +192,17 @@ def _random_state(seed: int) -> np.random.RandomState:
     return rs
 
 
-_BACKENDS = {"sklearn": sklearn_kmeans, "numpy": lloyd_kmeans}
+KMEANS.register("sklearn", sklearn_kmeans)
+KMEANS.register("numpy", lloyd_kmeans)
 
 
 def kmeans(pts: np.ndarray, k: int, n_init: int, seed: int, backend: str = DEFAULT_KMEANS
            ) -> np.ndarray:
-    """KMeans centres of ``pts`` with the chosen implementation (:data:`KMEANS_BACKENDS`)."""
-    return _BACKENDS[backend](pts, k, n_init, seed)
+    """KMeans centres of ``pts`` (h, 2) with the implementation ``backend`` (:data:`KMEANS`).
+
+    Raises
+    ------
+    ParameterError
+        If ``backend`` is not a registered implementation.
+    """
+    return KMEANS.get(backend)(pts, k, n_init, seed)

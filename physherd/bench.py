@@ -1,25 +1,28 @@
 """Benchmark of the control loop: wall time per control period, by stage, and memory.
 
-:func:`bench` drives a :class:`~physherd.simulation.Simulation`'s pieces
-itself, in the order of :meth:`Simulation.run` (assignment, Implicit
-Control, world step, observation, metrics, recording), with
-:func:`time.perf_counter` around each, so the normal run loop carries no
-timing code.  The evader model (``f(x, u)``, Eq. 4, evaluated by the world
-however often it needs it, e.g. once per physics sub-step) is timed by
+:func:`bench` steps the very loop that ``physherd run`` uses
+(:meth:`Simulation.step <physherd.simulation.Simulation.step>`), with a
+:class:`StageTimer` as the simulation's and the controller's
+:class:`~controllers.interface.StageClock`: every stage of the period
+charges its own wall time, whatever controller, world and options the
+scenario selects.  The evader model (``f(x, u)``, Eq. 4, evaluated by the
+world however often it needs it, e.g. once per physics sub-step) is timed by
 wrapping the world's :class:`~physherd.evaders.Herd`; the world stage is the
 world step minus that.
 
-Stages (milliseconds per control period):
+Stages (milliseconds per control period), in loop order; a stage the
+scenario does not run is left out:
 
-==============  ===============================================================
-``assignment``  convex hull + KMeans + furthest vertex (Eqs. 11-13)
-``controller``  Implicit Control (Eqs. 6-10)
+================  =============================================================
+``assignment``    convex hull + KMeans + furthest vertex (Eqs. 11-13)
+``regroup``       regrouping herders (``controller.regroup_radius > 0``)
+``controller``    the rest of the controller (Implicit Control, Eqs. 6-10)
 ``evader_model``  the herd's f(x, u) inside the world step (Eq. 4)
-``world``       the rest of the world step (integration, saturation; physics)
-``observe``     building the next observation and the finiteness check
-``metrics``     the streaming metrics (Eq. 14)
-``record``      storing the instant in the trajectory recorder
-==============  ===============================================================
+``world``         the rest of the world step (integration, saturation; physics)
+``metrics``       the streaming metrics (Eq. 14)
+``record``        storing the instant in the trajectory recorder
+``observe``       building the next observation
+================  =============================================================
 
 Memory: ``peak_traced_bytes`` is the peak of :mod:`tracemalloc` (Python and
 numpy allocations) over a separate pass of a few periods after the timed
@@ -39,22 +42,51 @@ import resource
 import sys
 import time
 import tracemalloc
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
 from .evaders import Herd
-from .metrics import MetricsAccumulator
-from .observation import Command
 from .recorder import Recorder
 from .runtime import limit_threads
 from .scenario import Scenario
-from .simulation import Simulation
+from .simulation import Simulation, recording_observer
 
-__all__ = ["STAGES", "TimedHerd", "bench", "bench_many", "machine_info"]
+__all__ = ["STAGES", "StageTimer", "TimedHerd", "bench", "bench_many", "machine_info"]
 
 #: The stages of one control period, in loop order.
-STAGES = ("assignment", "controller", "evader_model", "world", "observe", "metrics", "record")
+STAGES = ("assignment", "regroup", "controller", "evader_model", "world", "metrics", "record",
+          "observe")
+
+
+class StageTimer:
+    """A :class:`~controllers.interface.StageClock` that adds up wall time per stage.
+
+    Attributes
+    ----------
+    totals : dict of str to float
+        Seconds charged to each stage since the last :meth:`take`.
+    """
+
+    def __init__(self) -> None:
+        self.totals: dict[str, float] = {}
+        self._last = time.perf_counter()
+
+    def start(self) -> None:
+        """Start a period: the next mark measures from now."""
+        self._last = time.perf_counter()
+
+    def mark(self, stage: str) -> None:
+        """Charge the time since the previous mark to ``stage``."""
+        now = time.perf_counter()
+        self.totals[stage] = self.totals.get(stage, 0.0) + now - self._last
+        self._last = now
+
+    def take(self) -> dict[str, float]:
+        """The totals since the last call, and reset them."""
+        out, self.totals = self.totals, {}
+        return out
 
 
 class TimedHerd:
@@ -108,52 +140,37 @@ class TimedHerd:
 
 
 class _Loop:
-    """Simulation.run's loop body, stage by stage (see the module docstring)."""
+    """A simulation stepped through its own loop, with every stage timed."""
 
-    def __init__(self, scenario: Scenario, capacity: int, record_every: int,
-                 dtype: Any) -> None:
-        self.sim = Simulation(scenario)
-        self.obs = self.sim.reset()
-        self.timed = TimedHerd(self.sim.world.herd)
-        self.sim.world.herd = self.timed  # the controller keeps the real herd
-        s = scenario
-        self.acc = MetricsAccumulator(s.metrics, s.metrics_window)
-        self.recorder = Recorder(capacity, s.herd.count, s.herders.count,
-                                 self.sim.herd.model_ids, record_every, dtype)
-        self.k = 0
+    def __init__(self, scenario: Scenario, total: int, record_every: int, dtype: Any) -> None:
+        if scenario.steps <= total:  # step past the end of a short scenario
+            scenario = scenario.replace({"duration": (total + 1) * scenario.dt})
+        self.sim = sim = Simulation(scenario)
+        self.timer = StageTimer()
+        sim.clock = self.timer
+        if hasattr(sim.controller, "clock"):
+            sim.controller.clock = self.timer
+        sim.reset()
+        self.timed = TimedHerd(sim.world.herd)
+        sim.world.herd = self.timed  # the controller keeps the real herd
+        self.recorder = Recorder(total, scenario.herd.count, scenario.herders.count,
+                                 sim.herd.model_ids, record_every, dtype)
+        sim.observers.append(recording_observer(self.recorder))
 
-    def step(self) -> dict[str, float]:
-        sim, obs, clock = self.sim, self.obs, time.perf_counter
+    def step(self) -> tuple[dict[str, float], float]:
+        """One period: (seconds per stage, thread CPU seconds)."""
         c0 = time.thread_time()
-        t0 = clock()
-        a = sim.controller.assignment.assign(obs.evaders, sim.rng)
-        t1 = clock()
-        v = sim.controller.implicit.velocity(sim.herd, obs.evaders, obs.herders, a.controlled,
-                                             obs.reference, obs.reference_velocity,
-                                             obs.reference_acceleration)
-        cmd = Command(velocity=v, assignment=a)
-        t2 = clock()
         self.timed.take()
-        sim.world.step(cmd.velocity)
-        vu, vx = sim.world.herder_velocity, sim.world.evader_velocity
-        t3 = clock()
+        self.timer.start()
+        self.sim.step()
+        cpu = time.thread_time() - c0
+        stages = self.timer.take()
         model = self.timed.take()
-        self.acc.update(obs.t, obs.evaders, obs.reference, vx, vu)
-        t4 = clock()
-        if self.recorder.wants(self.k) and self.recorder.size < self.recorder.capacity:
-            self.recorder.record(obs, cmd, vu)
-        t5 = clock()
-        sim.step_count += 1
-        self.k += 1
-        self.obs = sim.observation = sim._observe()
-        finite = bool(np.isfinite(self.obs.evaders).all() and np.isfinite(self.obs.herders).all())
-        t6 = clock()
-        c6 = time.thread_time()
-        if not finite:
-            raise FloatingPointError(f"non-finite state at t = {self.obs.t:.2f} s")
-        return {"assignment": t1 - t0, "controller": t2 - t1, "evader_model": model,
-                "world": t3 - t2 - model, "observe": t6 - t5, "metrics": t4 - t3,
-                "record": t5 - t4, "cpu": c6 - c0}
+        stages["evader_model"] = model
+        stages["world"] = stages.get("world", 0.0) - model
+        if self.sim.stopped_by is not None:
+            raise FloatingPointError(f"the run stopped: {self.sim.error}")
+        return stages, cpu
 
 
 def bench(scenario: Scenario, steps: int = 200, warmup: int = 20, record_every: int = 1,
@@ -165,9 +182,9 @@ def bench(scenario: Scenario, steps: int = 200, warmup: int = 20, record_every: 
     Parameters
     ----------
     scenario : Scenario
-        The run to time (its backend, m, n, models, ...); it is stepped from
-        its seeded initial state for ``warmup + steps + memory_steps``
-        periods, whatever its duration.
+        The run to time (its backend, m, n, models, controller, ...); it is
+        stepped from its seeded initial state for ``warmup + steps +
+        memory_steps`` periods (its duration is extended if shorter).
     steps : int
         Timed control periods.
     warmup : int
@@ -182,34 +199,25 @@ def bench(scenario: Scenario, steps: int = 200, warmup: int = 20, record_every: 
     Returns
     -------
     dict
-        ``evaders``, ``herders``, ``backend``, ``model``, ``kmeans``, ``steps``, ``warmup``,
-        ``median_step_ms``, ``mean_step_ms``, ``p10_step_ms``, ``p90_step_ms``
-        (wall time), ``median_step_cpu_ms`` (the thread's CPU time per period:
-        what a busy machine's time slicing does not inflate),
-        ``stages_ms`` (median per stage), ``stage_share`` (share of the summed
-        stage medians), ``steps_per_second``, ``realtime_factor`` (T over
-        the median step), ``peak_traced_bytes``, ``max_rss_bytes``.
+        ``evaders``, ``herders``, ``backend``, ``model``, ``controller``,
+        ``kmeans``, ``steps``, ``warmup``, ``median_step_ms``,
+        ``mean_step_ms``, ``p10_step_ms``, ``p90_step_ms`` (wall time),
+        ``median_step_cpu_ms`` (the thread's CPU time per period: what a busy
+        machine's time slicing does not inflate), ``stages_ms`` (median per
+        stage that ran), ``stage_share`` (share of the summed stage medians),
+        ``steps_per_second``, ``realtime_factor`` (T over the median step),
+        ``peak_traced_bytes``, ``max_rss_bytes``.
     """
     limit_threads(1)
-    total = warmup + steps + memory_steps
-    loop = _Loop(scenario, total, record_every, np.float32 if float32 else np.float64)
+    loop = _Loop(scenario, warmup + steps + memory_steps, record_every,
+                 np.float32 if float32 else np.float64)
     for _ in range(warmup):
         loop.step()
-    times = np.empty((steps, len(STAGES)))
-    cpu = np.empty(steps)
-    for i in range(steps):
-        st = loop.step()
-        times[i] = [st[name] for name in STAGES]
-        cpu[i] = st["cpu"]
-    tracemalloc.start()
-    try:
-        base, _ = tracemalloc.get_traced_memory()
-        tracemalloc.reset_peak()
-        for _ in range(memory_steps):
-            loop.step()
-        _, peak = tracemalloc.get_traced_memory()
-    finally:
-        tracemalloc.stop()
+    timed = [loop.step() for _ in range(steps)]
+    peak = _traced_peak(loop, memory_steps)
+    names = [k for k in STAGES if any(k in st for st, _ in timed)]
+    times = np.array([[st.get(k, 0.0) for k in names] for st, _ in timed])
+    cpu = np.array([c for _, c in timed])
     per_step = times.sum(axis=1) * 1e3
     medians = np.median(times, axis=0) * 1e3
     med = float(np.median(per_step))
@@ -218,6 +226,7 @@ def bench(scenario: Scenario, steps: int = 200, warmup: int = 20, record_every: 
         "evaders": scenario.herd.count,
         "herders": scenario.herders.count,
         "model": scenario.herd.model,
+        "controller": scenario.controller.kind,
         "kmeans": scenario.controller.kmeans,
         "steps": steps,
         "warmup": warmup,
@@ -226,15 +235,29 @@ def bench(scenario: Scenario, steps: int = 200, warmup: int = 20, record_every: 
         "median_step_cpu_ms": float(np.median(cpu) * 1e3),
         "p10_step_ms": float(np.percentile(per_step, 10)),
         "p90_step_ms": float(np.percentile(per_step, 90)),
-        "stages_ms": {name: float(v) for name, v in zip(STAGES, medians)},
+        "stages_ms": {name: float(v) for name, v in zip(names, medians)},
         "stage_share": {name: float(v / medians.sum()) if medians.sum() > 0 else 0.0
-                        for name, v in zip(STAGES, medians)},
+                        for name, v in zip(names, medians)},
         "steps_per_second": 1e3 / med if med > 0 else float("inf"),
         "realtime_factor": scenario.dt * 1e3 / med if med > 0 else float("inf"),
-        "peak_traced_bytes": int(max(0, peak - base)),
+        "peak_traced_bytes": peak,
         "max_rss_bytes": _max_rss(),
         **loop.sim.world.stats(),
     }
+
+
+def _traced_peak(loop: _Loop, steps: int) -> int:
+    """tracemalloc's peak over ``steps`` more periods, above what was live before [bytes]."""
+    tracemalloc.start()
+    try:
+        base, _ = tracemalloc.get_traced_memory()
+        tracemalloc.reset_peak()
+        for _ in range(steps):
+            loop.step()
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    return int(max(0, peak - base))
 
 
 def bench_many(base: Scenario, evaders: list[int], herders: list[int], steps: int,

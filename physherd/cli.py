@@ -10,8 +10,10 @@ from __future__ import annotations
 import argparse
 import difflib
 import importlib
+import os
 import sys
-from typing import NoReturn, Sequence
+from collections.abc import Sequence
+from typing import NoReturn
 
 from .errors import ConfigError, PhysherdError
 
@@ -50,6 +52,9 @@ def build_parser() -> argparse.ArgumentParser:
     """The full argument parser with every subcommand."""
     parser = _Parser(prog="physherd",
                      description="Multi-robot implicit control of massive herds.")
+    parser.add_argument("--plugin", action="append", default=[], metavar="MODULE",
+                        help="import MODULE first, e.g. one that registers a new evader model, "
+                             "controller, robot or world (repeatable; also $PHYSHERD_PLUGINS)")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     for name in COMMANDS:
@@ -57,8 +62,26 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _load_plugins(argv: Sequence[str] | None) -> None:
+    """Import the ``--plugin`` modules (before the parser: they add choices), and pass them
+    on to sweep workers through ``$PHYSHERD_PLUGINS``."""
+    from .registry import PLUGINS_ENV, load_plugins
+
+    pre = argparse.ArgumentParser(add_help=False)
+    pre.add_argument("--plugin", action="append", default=[])
+    known, _ = pre.parse_known_args(sys.argv[1:] if argv is None else list(argv))
+    names = load_plugins(known.plugin)
+    if names:
+        os.environ[PLUGINS_ENV] = ",".join(names)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``physherd`` console script; returns the exit code."""
+    try:
+        _load_plugins(argv)
+    except ConfigError as exc:
+        print(f"physherd: error: {exc}", file=sys.stderr)
+        return 2
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

@@ -11,6 +11,8 @@ gathered so far saved; the command line then raises
 
 from __future__ import annotations
 
+from controllers.registry import ParameterError
+
 __all__ = ["PhysherdError", "ConfigError", "NonFiniteStateError"]
 
 
@@ -18,7 +20,7 @@ class PhysherdError(Exception):
     """Base class of every exception physherd raises on purpose."""
 
 
-class ConfigError(PhysherdError, ValueError):
+class ConfigError(PhysherdError, ParameterError):
     """A parameter, scenario file, path or command-line value is invalid.
 
     Raised by the scenario classes (:class:`~physherd.scenario.Scenario` and
@@ -29,7 +31,9 @@ class ConfigError(PhysherdError, ValueError):
     :func:`~physherd.runner.run_to_folder` (an output folder that cannot be
     created or written, a run that would not fit in memory, a result file
     that cannot be written, e.g. on a full disk) and
-    :func:`controllers.gains.check_gains`.  The message is a single line that
+    the registries (an unknown component name).  It is a
+    :class:`controllers.registry.ParameterError` (a ValueError), what the
+    controllers library raises itself.  The message is a single line that
     names the offending parameter and, where it helps, the valid values or the
     closest valid key.  ``docs/reliability.md`` lists the messages.
     """

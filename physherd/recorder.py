@@ -109,11 +109,15 @@ class Recorder:
         self.reference[k] = obs.reference
         self.reference_velocity[k] = obs.reference_velocity
         a = cmd.assignment
-        p = len(a.controlled)
-        self.controlled[k, :p] = a.controlled
-        self.centres[k, :len(a.centres)] = a.centres
-        self._hull.append(a.hull.astype(np.int32))
-        self._labels.append(a.labels.astype(np.int32))
+        if a is None:  # a controller without a dynamic assignment
+            self._hull.append(np.zeros(0, dtype=np.int32))
+            self._labels.append(np.zeros(0, dtype=np.int32))
+        else:
+            p = len(a.controlled)
+            self.controlled[k, :p] = a.controlled
+            self.centres[k, :len(a.centres)] = a.centres
+            self._hull.append(a.hull.astype(np.int32))
+            self._labels.append(a.labels.astype(np.int32))
         self.size = k + 1
 
     def arrays(self) -> dict[str, np.ndarray]:

@@ -20,15 +20,17 @@ import difflib
 import math
 import numbers
 import tomllib
+from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, ClassVar
 
+from . import evaders as _evaders  # noqa: F401  (registers the built-in evader models)
+from . import robots as _robots  # noqa: F401  (registers the built-in robot models)
 from .errors import ConfigError
+from .registry import CONTROLLERS, EVADER_MODELS, ROBOTS, WORLDS, Parameter, herd_models, section_parameters
 
 __all__ = [
-    "HERD_MODELS",
-    "BACKENDS",
     "HerdSpec",
     "HerderSpec",
     "ReferenceSpec",
@@ -40,14 +42,8 @@ __all__ = [
     "load_scenario",
 ]
 
-HERD_MODELS = ("inverse", "exponential", "mix")
-BACKENDS = ("physics", "kinematic")
-CONTROLLER_MODELS = ("reduced", "full")
-ROBOT_MODELS = ("holonomic", "unicycle")
 HERDER_MODES = ("dynamic", "kinematic")
 MODEL_RATES = ("period", "substep")
-#: Dynamic-assignment methods (controllers.assignment_variants.ASSIGNMENTS).
-ASSIGNMENTS = ("paper", "consistent", "outlier")
 #: Upper bound on the number of control periods of a run (duration / dt).
 MAX_STEPS = 10**9
 
@@ -104,15 +100,80 @@ def _set(obj: Any, name: str, value: Any) -> None:
     object.__setattr__(obj, name, value)
 
 
+def _check_parameter(key: str, p: Parameter, value: Any) -> Any:
+    """Validate one declared component parameter (:class:`~physherd.registry.Parameter`)."""
+    if p.kind is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(f"{key} must be true or false, got {_kind(value)}")
+        return value
+    if p.kind is str:
+        if p.allowed():
+            return _choice(key, value, p.allowed())
+        if not isinstance(value, str):
+            raise ConfigError(f"{key} must be a string, got {_kind(value)}")
+        return value
+    if p.kind is int:
+        v: float = _integer(key, value, minimum=int(p.minimum) if p.minimum is not None else -2**63)
+    else:
+        v = _finite(key, value, positive=p.positive, nonneg=p.minimum == 0.0)
+        if p.minimum is not None and v < p.minimum:
+            raise ConfigError(f"{key} must be >= {p.minimum}, got {value!r}")
+    if p.maximum is not None and v > p.maximum:
+        raise ConfigError(f"{key} must be <= {p.maximum}, got {value!r}")
+    return v
+
+
+class _Section:
+    """Mixin of the scenario sections whose components declare parameters.
+
+    The parameters that registered components declare for the section
+    (:func:`physherd.registry.section_parameters`) are kept in ``options``,
+    validated, with their defaults filled in, and read as attributes
+    (``scenario.herd.inverse_theta``).
+    """
+
+    _section: ClassVar[str] = ""
+
+    def __getattr__(self, name: str) -> Any:
+        if name.startswith("__") or name == "options":
+            raise AttributeError(name)
+        opts = self.__dict__.get("options", {})
+        if name in opts:
+            return opts[name]
+        declared = section_parameters(self._section)
+        if name in declared:  # registered after this section was built
+            return declared[name][1].default
+        raise AttributeError(f"{type(self).__name__} has no parameter {name!r}")
+
+    def _validate_options(self) -> dict[str, Any]:
+        given = dict(getattr(self, "options"))
+        out: dict[str, Any] = {}
+        for key, (_, p) in section_parameters(self._section).items():
+            value = given.pop(key, p.default)
+            out[key] = _check_parameter(f"{self._section}.{key}", p, value)
+        if given:
+            _unknown(self._section, f"{self._section}.{next(iter(given))}", _all_keys())
+        _set(self, "options", out)
+        return out
+
+
 @dataclass(frozen=True)
-class HerdSpec:
+class HerdSpec(_Section):
     """The evaders: count, initial distribution and behaviour model (Eq. 3).
+
+    Besides these fields, every registered evader model's parameters are
+    keys of this section, ``herd.<model>_<parameter>``, e.g.
+    ``inverse_theta`` (theta_j of ``theta d/|d|^3``, 1200 m^3/s),
+    ``exponential_theta`` (1.2 1/s), ``exponential_sigma`` (20 m),
+    ``exponential_tau`` (alertness distance, 10 m) and ``exponential_beta``
+    (calm-down factor, 0.5): see :data:`physherd.registry.EVADER_MODELS`.
 
     Parameters
     ----------
-    model : {"inverse", "exponential", "mix"}
-        Behaviour model of every evader; ``"mix"`` draws each evader's model
-        from a Bernoulli(``mix_probability``) (1 = Exponential).
+    model : str
+        Behaviour model of every evader (a registered evader model), or a mix
+        (:data:`physherd.registry.MIXES`): ``"mix"`` draws each evader's model
+        from a Bernoulli(``mix_probability``) (1 = Exponential, 0 = Inverse).
     count : int
         Number of evaders m.
     mean : (float, float)
@@ -121,19 +182,8 @@ class HerdSpec:
         Standard deviation of the initial positions per axis [m].
     v_max : float
         Evader speed limit [m/s] (norm clamp).
-    inverse_theta : float
-        theta_j of the Inverse model, ``theta d/|d|^3`` [m^3/s].
-    exponential_theta : float
-        theta_j of the Exponential model, ``theta d exp(-|d|^2/sigma^2)`` [1/s].
-    exponential_sigma : float
-        sigma of the Exponential model [m].
-    exponential_tau : float
-        Alertness distance of the Exponential model [m]: with no herder closer
-        than this an evader's gain is ``beta * theta``.
-    exponential_beta : float
-        Calm-down factor beta of the Exponential model.
     repulsion_gain : float
-        Evader-evader gain gamma*theta_j of ``sum d/|d|^2`` [m^2/s], both models.
+        Evader-evader gain gamma*theta_j of ``sum d/|d|^2`` [m^2/s], every model.
     spread : float
         Heterogeneity: each evader's theta is multiplied by ``1 + spread*U(-1, 1)``
         (0 = the paper's homogeneous parameters).
@@ -141,33 +191,32 @@ class HerdSpec:
         Distances below this are clamped to it in the repulsion terms [m]
         (keeps coincident points finite; far below any physical distance).
     mix_probability : float
-        Probability that an evader of a mixed herd is Exponential.
+        Probability that an evader of a mixed herd has the mix's second model.
+    options : mapping
+        The evader models' parameters by key (filled with their defaults).
     """
+
+    _section: ClassVar[str] = "herd"
 
     model: str = "inverse"
     count: int = 50
     mean: tuple[float, float] = (20.0, 0.0)
     std: float = 10.0
     v_max: float = 4.0
-    inverse_theta: float = 1200.0
-    exponential_theta: float = 1.2
-    exponential_sigma: float = 20.0
-    exponential_tau: float = 10.0
-    exponential_beta: float = 0.5
     repulsion_gain: float = 0.024
     spread: float = 0.0
     min_distance: float = 1e-3
     mix_probability: float = 0.5
+    options: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        _set(self, "model", _choice("herd.model", self.model, HERD_MODELS))
+        _set(self, "model", _choice("herd.model", self.model, herd_models()))
         _set(self, "count", _integer("herd.count", self.count, minimum=1))
         _set(self, "mean", _point("herd.mean", self.mean))
         _set(self, "std", _finite("herd.std", self.std, nonneg=True))
-        for name in ("v_max", "inverse_theta", "exponential_theta", "exponential_sigma",
-                     "exponential_tau", "min_distance"):
+        for name in ("v_max", "min_distance"):
             _set(self, name, _finite(f"herd.{name}", getattr(self, name), positive=True))
-        for name in ("exponential_beta", "repulsion_gain", "spread"):
+        for name in ("repulsion_gain", "spread"):
             _set(self, name, _finite(f"herd.{name}", getattr(self, name), nonneg=True))
         if self.spread >= 1.0:
             raise ConfigError(f"herd.spread must be < 1, got {self.spread!r}")
@@ -175,9 +224,11 @@ class HerdSpec:
         if p > 1.0:
             raise ConfigError(f"herd.mix_probability must be in [0, 1], got {p!r}")
         _set(self, "mix_probability", p)
-        if self.exponential_sigma < self.min_distance:
-            raise ConfigError(f"herd.exponential_sigma ({self.exponential_sigma!r} m) must be >= "
-                              f"herd.min_distance ({self.min_distance!r} m)")
+        options = self._validate_options()
+        for name, model in EVADER_MODELS.loaded():
+            prefix = getattr(model, "prefix", f"{name}_")
+            model.check({q.name: options[f"{prefix}{q.name}"] for q in model.parameters},
+                        self.min_distance)
 
 
 @dataclass(frozen=True)
@@ -245,68 +296,38 @@ class ReferenceSpec:
 
 
 @dataclass(frozen=True)
-class ControllerSpec:
-    """Implicit Control (Eqs. 6-10) and dynamic assignment (Algorithm 1).
+class ControllerSpec(_Section):
+    """The herders' controller, by name, and its parameters.
+
+    ``kind`` names a registered controller
+    (:data:`controllers.CONTROLLERS`); every registered controller's
+    parameters are keys of this section.  The paper's controller,
+    ``"implicit"`` (:class:`controllers.herding.HerdingController`: dynamic
+    assignment, Algorithm 1, and Implicit Control, Eqs. 6-10), keeps its keys
+    unprefixed: ``F`` (0.25 1/s) and ``H`` (50 1/s) of Eq. 10, ``damping``
+    (lambda of the damped least squares, 1e-3), ``model`` (``"reduced"``, the
+    authors' f_E, or ``"full"``), ``feedforward``, ``kmeans_n_init``,
+    ``assignment`` (``"paper"``, ``"consistent"`` or ``"outlier"``),
+    ``kmeans`` (``"numpy"`` or ``"sklearn"``), ``regroup_radius`` (beyond the
+    paper; 0 m = off) and ``regroup_standoff`` (20 m).  Other controllers'
+    keys are ``<kind>_<parameter>``.
 
     Parameters
     ----------
-    F : float
-        Gain of the desired evader dynamics f*(x) = -F (x - x*) (Eq. 10), 1/s.
-    H : float
-        Gain of the desired h dynamics h* = -H h (Eq. 10), 1/s.
-    damping : float
-        lambda of the damped least-squares inverse of J_u (NOTES §3).
-    model : {"reduced", "full"}
-        The controller's model of the controlled evaders: ``"reduced"`` (the
-        authors': repulsion among the controlled evaders only) or ``"full"``
-        (their real dynamics, repulsion from every evader and its motion).
-    feedforward : bool
-        Add the reference's explicit time derivative (F xdot* + xddot*) to dh/dt.
-    kmeans_n_init : int
-        KMeans restarts per assignment (scikit-learn ``n_init``).
-    assignment : {"paper", "consistent", "outlier"}
-        Dynamic-assignment method: ``"paper"`` (Algorithm 1 as published),
-        ``"consistent"`` (warm-started, temporally consistent clustering) or
-        ``"outlier"`` (per cluster the vertex furthest from the herd's
-        centroid); see :mod:`controllers.assignment_variants`.
-    kmeans : {"sklearn", "numpy"}
-        KMeans implementation of the assignment (:mod:`controllers.kmeans`):
-        ``"numpy"`` (the default), scikit-learn's algorithm without its
-        per-call overhead, or ``"sklearn"``, scikit-learn's own (the
-        reference; equal up to rounding ties, none seen: docs/performance.md).
-    regroup_radius : float
-        Beyond the paper (:mod:`controllers.regroup`): a herder whose nearest
-        evader is farther than this [m] leaves Implicit Control and circles
-        back behind the herd.  0 (the default) is the paper's controller.
-    regroup_standoff : float
-        Distance a regrouping herder keeps from the herd's outermost evader [m].
+    kind : str
+        The controller (``--controller``); ``"implicit"`` is the paper's.
+    options : mapping
+        The controllers' parameters by key (filled with their defaults).
     """
 
-    F: float = 0.25
-    H: float = 50.0
-    damping: float = 1e-3
-    model: str = "reduced"
-    feedforward: bool = False
-    kmeans_n_init: int = 1
-    assignment: str = "paper"
-    kmeans: str = "numpy"
-    regroup_radius: float = 0.0
-    regroup_standoff: float = 20.0
+    _section: ClassVar[str] = "controller"
+
+    kind: str = "implicit"
+    options: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        _set(self, "F", _finite("controller.F", self.F, positive=True))
-        _set(self, "H", _finite("controller.H", self.H, positive=True))
-        _set(self, "damping", _finite("controller.damping", self.damping, positive=True))
-        _set(self, "model", _choice("controller.model", self.model, CONTROLLER_MODELS))
-        if not isinstance(self.feedforward, bool):
-            raise ConfigError(f"controller.feedforward must be true or false, got {self.feedforward!r}")
-        _set(self, "kmeans_n_init", _integer("controller.kmeans_n_init", self.kmeans_n_init, minimum=1))
-        _set(self, "assignment", _choice("controller.assignment", self.assignment, ASSIGNMENTS))
-        _set(self, "kmeans", _choice("controller.kmeans", self.kmeans, ("sklearn", "numpy")))
-        _set(self, "regroup_radius", _finite("controller.regroup_radius", self.regroup_radius,
-                                             nonneg=True))
-        _set(self, "regroup_standoff", _finite("controller.regroup_standoff",
-                                               self.regroup_standoff, nonneg=True))
+        _set(self, "kind", _choice("controller.kind", self.kind, CONTROLLERS.names()))
+        self._validate_options()
 
 
 @dataclass(frozen=True)
@@ -343,44 +364,39 @@ class MetricsSpec:
 
 
 @dataclass(frozen=True)
-class RobotSpec:
+class RobotSpec(_Section):
     """The herders' robot model (:mod:`physherd.robots`).
+
+    Every registered robot model's parameters are keys of this section; the
+    unicycle's are unprefixed: ``omega_max`` (turn-rate limit, 3 rad/s),
+    ``alpha_max`` (angular-acceleration limit, 0 = none), ``lookahead``
+    (tracked point ahead of the axle, 0.5 m) and ``reverse`` (may drive
+    backwards, true).
 
     Parameters
     ----------
-    model : {"holonomic", "unicycle"}
-        ``"holonomic"`` (the paper's: velocity = saturated command) or
-        ``"unicycle"`` (differential drive tracking the command with a
-        look-ahead point; cannot move sideways).
+    model : str
+        A registered robot model: ``"holonomic"`` (the paper's: velocity =
+        saturated command) or ``"unicycle"`` (differential drive tracking the
+        command with a look-ahead point; cannot move sideways).
     a_max : float, optional
-        Acceleration limit [m/s^2]; 0 = none.  When omitted: none for
-        holonomic robots, 4 m/s^2 for unicycles.
-    omega_max : float
-        Unicycle turn-rate limit [rad/s].
-    alpha_max : float
-        Unicycle angular-acceleration limit [rad/s^2]; 0 = none.
-    lookahead : float
-        Unicycle look-ahead distance of the tracked point [m].
-    reverse : bool
-        Unicycle may drive backwards (v in [-v_max, v_max]); else v in [0, v_max].
+        Acceleration limit [m/s^2]; 0 = none.  When omitted, the model's
+        default: none for holonomic robots, 4 m/s^2 for unicycles.
+    options : mapping
+        The robot models' parameters by key (filled with their defaults).
     """
+
+    _section: ClassVar[str] = "robot"
 
     model: str = "holonomic"
     a_max: float | None = None
-    omega_max: float = 3.0
-    alpha_max: float = 0.0
-    lookahead: float = 0.5
-    reverse: bool = True
+    options: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        _set(self, "model", _choice("robot.model", self.model, ROBOT_MODELS))
+        _set(self, "model", _choice("robot.model", self.model, ROBOTS.names()))
         if self.a_max is not None:
             _set(self, "a_max", _finite("robot.a_max", self.a_max, nonneg=True))
-        _set(self, "omega_max", _finite("robot.omega_max", self.omega_max, positive=True))
-        _set(self, "alpha_max", _finite("robot.alpha_max", self.alpha_max, nonneg=True))
-        _set(self, "lookahead", _finite("robot.lookahead", self.lookahead, positive=True))
-        if not isinstance(self.reverse, bool):
-            raise ConfigError(f"robot.reverse must be true or false, got {self.reverse!r}")
+        self._validate_options()
 
 
 def _polyline(name: str, value: Any, *, minimum: int) -> tuple[tuple[float, float], ...]:
@@ -516,7 +532,7 @@ class Scenario:
     dt : float
         Control period T [s]; the kinematic world's Euler step.
     backend : str
-        World that simulates the herd (see :data:`BACKENDS`): ``"physics"``
+        World that simulates the herd (:data:`physherd.registry.WORLDS`): ``"physics"``
         (the default; pymunk bodies, contacts and drag, see
         :class:`PhysicsSpec`) or ``"kinematic"`` (the paper's exact system).
     herd, herders, reference, controller, metrics, physics, robot
@@ -554,7 +570,7 @@ class Scenario:
         if abs(periods - round(periods)) > 1e-6 * periods:
             raise ConfigError(f"duration ({self.duration} s) must be a whole number of control "
                               f"periods dt ({self.dt} s); got {periods:.6g}")
-        _set(self, "backend", _choice("backend", self.backend, BACKENDS))
+        _set(self, "backend", _choice("backend", self.backend, WORLDS.names()))
         for name, cls in _SECTIONS.items():
             if not isinstance(getattr(self, name), cls):
                 raise ConfigError(f"{name} must be a {cls.__name__}, got {type(getattr(self, name)).__name__}"
@@ -575,6 +591,7 @@ class Scenario:
         """Plain nested dict (JSON/TOML friendly) of every parameter."""
         out = dataclasses.asdict(self)
         for section in _SECTIONS:
+            out[section].update(out[section].pop("options", {}))
             for k, v in out[section].items():
                 if isinstance(v, tuple):
                     out[section][k] = list(v)
@@ -601,7 +618,7 @@ class Scenario:
                 if not isinstance(value, Mapping):
                     raise ConfigError(f"{source}: [{key}] must be a table")
                 spec = _SECTIONS[key]
-                names = {f.name for f in fields(spec)}
+                names = _section_keys(key)
                 for sub in value:
                     if sub not in names:
                         _unknown(source, f"{key}.{sub}", _all_keys())
@@ -633,7 +650,7 @@ class Scenario:
             if sub:
                 if section not in _SECTIONS or not isinstance(data.get(section), dict):
                     _unknown("override", key, _all_keys())
-                if sub not in data[section]:
+                if sub not in _section_keys(section):
                     _unknown("override", key, _all_keys())
                 data[section][sub] = value
             else:
@@ -644,16 +661,28 @@ class Scenario:
 
 
 def _reject_unknown_keywords(cls: type) -> None:
-    """Make ``cls(bogus=1)`` raise ConfigError naming the closest field, not TypeError."""
+    """Make ``cls(bogus=1)`` raise ConfigError naming the closest field, not TypeError.
+
+    A section's declared component parameters may be given as keywords too
+    (``HerdSpec(inverse_theta=600.0)``): they are passed on in ``options``.
+    """
     init = cls.__init__
     names = [f.name for f in fields(cls)]
+    section = getattr(cls, "_section", "")
 
     def __init__(self: Any, *args: Any, **kwargs: Any) -> None:
-        for key in kwargs:
-            if key not in names:
-                hint = difflib.get_close_matches(key, names, n=1, cutoff=0.6)
+        declared = section_parameters(section) if section else {}
+        options = dict(kwargs.pop("options", None) or {})
+        for key in list(kwargs):
+            if key in declared:
+                options[key] = kwargs.pop(key)
+            elif key not in names:
+                valid = names + list(declared)
+                hint = difflib.get_close_matches(key, valid, n=1, cutoff=0.6)
                 extra = f" (did you mean {hint[0]!r}?)" if hint else ""
                 raise ConfigError(f"{cls.__name__}: unknown parameter {key!r}{extra}")
+        if section:
+            kwargs["options"] = options
         init(self, *args, **kwargs)
 
     __init__.__doc__ = init.__doc__
@@ -668,10 +697,16 @@ def _tuple(v: Any) -> Any:
     return tuple(v) if isinstance(v, list) else v
 
 
+def _section_keys(section: str) -> list[str]:
+    """Every key of a section: its fields and its components' declared parameters."""
+    names = [f.name for f in fields(_SECTIONS[section]) if f.name != "options"]
+    return names + list(section_parameters(section))
+
+
 def _all_keys() -> list[str]:
     keys = [f.name for f in fields(Scenario) if f.name not in _SECTIONS]
-    for name, spec in _SECTIONS.items():
-        keys.extend(f"{name}.{f.name}" for f in fields(spec))
+    for name in _SECTIONS:
+        keys.extend(f"{name}.{k}" for k in _section_keys(name))
     return keys
 
 

@@ -2,22 +2,29 @@
 
 :class:`Simulation` has a small life cycle in the manner of Gymnasium:
 :meth:`~Simulation.reset` draws the initial state from the seed and returns
-the first observation; :meth:`~Simulation.step` runs one control period of
-Algorithm 1 and returns the next; :meth:`~Simulation.run` does the whole run,
-feeding a recorder and the metrics.  One :class:`numpy.random.Generator`,
-seeded by ``scenario.seed``, makes every random draw, so a seed fixes a run
-bit for bit.
+the first observation; :meth:`~Simulation.step` runs one control period
+(the controller's command, or one given, applied to the world, the instant
+scored) and returns the next; :meth:`~Simulation.run` is :meth:`step`
+repeated to the end.  There is one loop: the recorder, the progress bar and
+anything else that watches a run are *observers* called at every instant
+(:data:`Observer`), the metrics (Eq. 14) and the watchdog are part of every
+step, and stop requests are polled between steps.  ``physherd bench`` times
+this same loop through :attr:`Simulation.clock`.
+
+One :class:`numpy.random.Generator`, seeded by ``scenario.seed``, makes
+every random draw, so a seed fixes a run bit for bit.
 """
 
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
-from controllers.herding import HerdingController
+from controllers.interface import NULL_CLOCK, Controller, StageClock
 
 from .errors import ConfigError
 from .evaders import Herd, build_herd
@@ -25,12 +32,17 @@ from .metrics import MetricsAccumulator
 from .observation import Command, Observation
 from .recorder import Recorder
 from .reference import PaperReference
-from .runtime import limit_threads
+from .registry import CONTROLLERS, ParameterError, lookup
 from .scenario import Scenario
 from .watchdog import Watchdog
 from .worlds import World, make_world
 
-__all__ = ["Simulation", "RunResult", "initial_positions", "initial_state", "run_scenario"]
+__all__ = ["Simulation", "RunResult", "Observer", "initial_positions", "initial_state",
+           "make_controller", "recording_observer", "run_scenario"]
+
+#: Called at every scored instant k as ``observer(sim, k, observation, command)``
+#: (the recorder, progress bars, live rendering).
+Observer = Callable[["Simulation", int, Observation, Command], None]
 
 
 def initial_positions(scenario: Scenario, rng: np.random.Generator
@@ -94,6 +106,42 @@ class RunResult:
     stopped_by: str | None = None
 
 
+def make_controller(scenario: Scenario) -> Controller:
+    """The controller ``scenario.controller.kind`` names, constructed (not yet reset).
+
+    Raises
+    ------
+    ConfigError
+        If the kind is unknown, or the controller refuses the scenario (its
+        ``check``: for ``"implicit"``, gains that break the stability
+        condition of Eq. 10).
+    """
+    controller: Controller = lookup(CONTROLLERS, scenario.controller.kind)()
+    _check_controller(controller, scenario)
+    return controller
+
+
+def _check_controller(controller: Any, scenario: Scenario) -> None:
+    check = getattr(type(controller), "check", None)
+    if check is not None:
+        try:
+            check(scenario)
+        except ParameterError as exc:
+            raise ConfigError(str(exc)) from None
+
+
+def recording_observer(recorder: Recorder) -> Observer:
+    """The observer that stores instants in ``recorder`` (every ``record_every``-th,
+    the last, and the one a run stops at); its stage is ``"record"``."""
+
+    def record(sim: Simulation, k: int, obs: Observation, cmd: Command) -> None:
+        if recorder.wants(k) or sim.stopped_by:
+            recorder.record(obs, cmd, sim.applied_herder_velocity)
+
+    record.stage = "record"  # type: ignore[attr-defined]
+    return record
+
+
 class Simulation:
     """One herding run.
 
@@ -103,6 +151,15 @@ class Simulation:
         Every parameter of the run.
     world : World, optional
         The world to simulate in; by default the one ``scenario.backend`` names.
+    controller : Controller, optional
+        The herders' controller; by default the one ``scenario.controller.kind``
+        names (:func:`make_controller`).
+
+    Raises
+    ------
+    ConfigError
+        If ``scenario`` is not a Scenario, or the controller refuses it
+        (e.g. gains that break the stability condition of Eq. 10).
 
     Attributes
     ----------
@@ -110,30 +167,59 @@ class Simulation:
         The run's single random generator (after :meth:`reset`).
     herd : Herd
         The evaders' models and parameters (after :meth:`reset`).
-    controller : HerdingController
-        Algorithm 1.
+    controller : Controller
+        The herders' controller.
+    observers : list of Observer
+        Called at every scored instant (:meth:`run` adds its own for its call).
+    clock : StageClock
+        Receives the loop's stages (``world``, ``metrics``, ``observe``, one per
+        observer); a no-op unless a benchmark sets it.
     step_count : int
         Control periods run since :meth:`reset`.
+    done : bool
+        True once the final instant is scored or the run was stopped.
+    stopped_by, error : str or None
+        What stopped the run early, and why (see :class:`RunResult`).
     """
 
-    def __init__(self, scenario: Scenario, world: World | None = None) -> None:
+    def __init__(self, scenario: Scenario, world: World | None = None,
+                 controller: Controller | None = None) -> None:
         if not isinstance(scenario, Scenario):
             raise ConfigError(f"Simulation needs a Scenario (see physherd.load_scenario), "
                               f"got {type(scenario).__name__}")
         self.scenario = scenario
+        if controller is None:
+            controller = make_controller(scenario)
+        else:
+            _check_controller(controller, scenario)
+        self.controller = controller
         self.world = world if world is not None else make_world(scenario)
         self.reference = PaperReference(scenario.reference)
-        self.controller = HerdingController(scenario.controller, scenario.herders.count,
-                                            scenario.herders.v_max)
+        self.observers: list[Observer] = []
+        self.clock: StageClock = NULL_CLOCK
 
     def reset(self) -> Observation:
         """Draw the initial state from the seed; returns the first observation."""
-        limit_threads(1)
-        self.rng = np.random.default_rng(self.scenario.seed)
-        evaders, herders, self.herd = initial_state(self.scenario, self.rng)
+        s = self.scenario
+        self.rng = np.random.default_rng(s.seed)
+        evaders, herders, self.herd = initial_state(s, self.rng)
         self.world.reset(evaders, herders, self.herd, self.rng)
+        self.controller.reset(s, self.rng, self.herd)
         self.step_count = 0
+        self.done = False
+        self.stopped_by: str | None = None
+        self.error: str | None = None
+        self.metrics_accumulator = MetricsAccumulator(s.metrics, s.metrics_window)
+        self.watchdog = Watchdog()
+        self.evader_velocity = np.zeros_like(evaders)
+        self.applied_herder_velocity = np.zeros_like(herders)
+        self._kept: float | None = None
+        self._start = time.perf_counter()
         self.observation = self._observe()
+        obs = self.observation
+        if not self.watchdog.check(obs.t, evader_positions=obs.evaders,
+                                   herder_positions=obs.herders):
+            self._halt(self.watchdog.reason)
         return self.observation
 
     @property
@@ -147,40 +233,120 @@ class Simulation:
         t = self.time
         ev, hd, heading = state if state is not None else (
             self.world.evaders, self.world.herders, self.world.herder_heading)
-        return Observation(
-            t=t,
-            evaders=ev,
-            herders=hd,
-            reference=self.reference.position(t),
-            reference_velocity=self.reference.velocity(t),
-            reference_acceleration=self.reference.acceleration(t),
-            herder_heading=heading,
-        )
+        return Observation(t=t, evaders=ev, herders=hd,
+                           reference=self.reference.position(t),
+                           reference_velocity=self.reference.velocity(t),
+                           reference_acceleration=self.reference.acceleration(t),
+                           herder_heading=heading)
 
     def act(self) -> Command:
-        """Algorithm 1 on the current observation (does not advance the world)."""
-        return self.controller.act(self.herd, self.observation, self.rng)
+        """The controller's command for the current observation (does not advance the world)."""
+        return self.controller.act(self.observation)
 
     def step(self, command: Command | None = None) -> Observation:
-        """Advance one control period with ``command`` (computed by :meth:`act` if omitted)."""
-        cmd = self.act() if command is None else command
-        self.world.step(cmd.velocity)
-        self.step_count += 1
-        self.observation = self._observe()
+        """Run one control period and return the next observation.
+
+        The command (the controller's, from :meth:`act`, if omitted) is
+        checked by the watchdog and applied to the world; the instant is
+        scored (metrics, observers); after the last period the final instant
+        is scored too and :attr:`done` becomes true.  A non-finite value or an
+        arithmetic failure stops the run (:attr:`stopped_by` ``"watchdog"``).
+
+        Raises
+        ------
+        ConfigError
+            If the run is over (call :meth:`reset`).
+        """
+        if getattr(self, "done", True):
+            raise ConfigError("the run is over (or was never started): call reset() first")
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            cmd = self._act() if command is None else command
+            if cmd is None:
+                return self.observation
+            state = self._advance(cmd)
+            self._score(cmd)
+            if self.stopped_by is not None:
+                self.done = True
+                return self.observation
+            self.step_count += 1
+            self.observation = self._observe(state)
+            self.clock.mark("observe")
+            if self.step_count == self.scenario.steps:
+                self._finish()
         return self.observation
+
+    def stop(self, cause: str | None = None) -> None:
+        """End the run at the current instant, incomplete (scored and recorded as the last)."""
+        if self.done:
+            return
+        what = f"interrupted by {cause}" if cause else "stopped"
+        self.stopped_by, self.error = "request", f"{what} at t = {self.observation.t:.2f} s"
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            self._finish()
+
+    def _halt(self, reason: str | None) -> None:
+        self.stopped_by, self.error, self.done = "watchdog", reason, True
+
+    def _act(self) -> Command | None:
+        """The controller's command; None (and the run halted) if it failed."""
+        try:
+            cmd = self.act()
+        except (ArithmeticError, np.linalg.LinAlgError) as exc:
+            self._halt(f"controller failed at t = {self.observation.t:.2f} s: {exc!r}")
+            return None
+        self.clock.mark("controller")
+        return cmd
+
+    def _advance(self, cmd: Command) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """Apply ``cmd`` to the world if the watchdog passes it; the state after, if finite."""
+        obs, dog, world = self.observation, self.watchdog, self.world
+        state = None
+        if dog.check(obs.t, herder_command=cmd.velocity):
+            try:
+                world.step(cmd.velocity)
+            except (ArithmeticError, np.linalg.LinAlgError) as exc:
+                dog.reason = f"world step failed at t = {obs.t:.2f} s: {exc!r}"
+            else:
+                vu, vx = world.herder_velocity, world.evader_velocity
+                state = (world.evaders, world.herders, world.herder_heading)
+                if dog.check((self.step_count + 1) * self.scenario.dt, evader_velocity=vx, herder_velocity=vu,
+                             herder_heading=state[2], evader_positions=state[0],
+                             herder_positions=state[1]):
+                    self.applied_herder_velocity, self.evader_velocity = vu, vx
+        self.clock.mark("world")
+        if dog.reason is not None:
+            self.stopped_by, self.error = "watchdog", dog.reason
+        return state
+
+    def _score(self, cmd: Command) -> None:
+        """Instant k (finite): the metrics, then every observer."""
+        obs = self.observation
+        self.metrics_accumulator.update(obs.t, obs.evaders, obs.reference, self.evader_velocity,
+                                        self.applied_herder_velocity)
+        self._kept = obs.t
+        self.clock.mark("metrics")
+        for observer in self.observers:
+            observer(self, self.step_count, obs, cmd)
+            self.clock.mark(getattr(observer, "stage", "observers"))
+
+    def _finish(self) -> None:
+        """The final instant (the last, or the one a stop arrived at): scored without a step."""
+        cmd = self._act()
+        if cmd is not None:
+            self._score(cmd)
+            self.done = True
 
     def run(self, recorder: Recorder | None = None,
             on_step: Callable[[int, Observation, Command], None] | None = None,
             should_stop: Callable[[], bool | str] | None = None) -> RunResult:
-        """Run the whole scenario from :meth:`reset`.
+        """Run the whole scenario from :meth:`reset`: :meth:`step` until :attr:`done`.
 
         A :class:`~physherd.watchdog.Watchdog` checks the commanded herder
         velocities before they are applied and the world's positions and
         velocities after each step: the first NaN or infinity (or an
         arithmetic failure in the controller or the world) ends the run,
         incomplete, with everything before it recorded and the reason in
-        ``stop_reason``.  Floating-point warnings are not printed; the
-        watchdog reports their non-finite results instead.
+        ``stop_reason``.
 
         Parameters
         ----------
@@ -188,7 +354,7 @@ class Simulation:
             Receives the recorded instants.
         on_step : callable, optional
             ``on_step(k, obs, cmd)`` after each instant k (progress bars, live
-            rendering).
+            rendering); added to :attr:`observers` for this call.
         should_stop : callable, optional
             Polled each period; a true result ends the run early (incomplete).
             A string result names the cause (e.g. ``"SIGINT"``) in the reason.
@@ -197,80 +363,50 @@ class Simulation:
         -------
         RunResult
         """
-        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            return self._run(recorder, on_step, should_stop)
+        added = [recording_observer(recorder)] if recorder is not None else []
+        if on_step is not None:
+            added.append(lambda sim, k, obs, cmd: on_step(k, obs, cmd))
+        self.observers.extend(added)
+        try:
+            with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+                self.reset()
+            while not self.done:
+                self.step()
+                stop = should_stop() if should_stop is not None and not self.done else False
+                if stop:
+                    self.stop(stop if isinstance(stop, str) else None)
+        finally:
+            for observer in added:
+                self.observers.remove(observer)
+        return self.result(recorder)
 
-    def _run(self, recorder: Recorder | None,
-             on_step: Callable[[int, Observation, Command], None] | None,
-             should_stop: Callable[[], bool | str] | None) -> RunResult:
+    def metrics(self) -> dict[str, Any]:
+        """The ``metrics.json`` content so far (Eq. 14 over the instants scored)."""
         s = self.scenario
-        start = time.perf_counter()
-        obs = self.reset()
-        acc = MetricsAccumulator(s.metrics, s.metrics_window)
-        dog = Watchdog()
-        stopped_by = error = None
-        steps = s.steps
-        vx = np.zeros_like(obs.evaders)
-        vu = np.zeros_like(obs.herders)
-        k = 0
-        kept: float | None = None  # time of the last instant recorded and scored
-        if not dog.check(obs.t, evader_positions=obs.evaders, herder_positions=obs.herders):
-            stopped_by, error = "watchdog", dog.reason
-        while stopped_by is None or stopped_by == "request":
-            # the final instant (or the one a stop request arrived at) is recorded
-            # without a step and keeps the velocities of the last period
-            last = k == steps or stopped_by == "request"
-            try:
-                cmd = self.act()
-            except (ArithmeticError, np.linalg.LinAlgError) as exc:
-                stopped_by, error = "watchdog", f"controller failed at t = {obs.t:.2f} s: {exc!r}"
-                break
-            state = None  # the world's state after the step, read once
-            if not last and dog.check(obs.t, herder_command=cmd.velocity):
-                try:
-                    self.world.step(cmd.velocity)
-                except (ArithmeticError, np.linalg.LinAlgError) as exc:
-                    dog.reason = f"world step failed at t = {obs.t:.2f} s: {exc!r}"
-                else:
-                    nvu, nvx = self.world.herder_velocity, self.world.evader_velocity
-                    state = (self.world.evaders, self.world.herders, self.world.herder_heading)
-                    if dog.check((k + 1) * s.dt, evader_velocity=nvx, herder_velocity=nvu,
-                                 herder_heading=state[2], evader_positions=state[0],
-                                 herder_positions=state[1]):
-                        vu, vx = nvu, nvx
-            if dog.reason is not None:
-                stopped_by, error = "watchdog", dog.reason
-            # instant k is finite: recorded even when the run stops at it
-            acc.update(obs.t, obs.evaders, obs.reference, vx, vu)
-            kept = obs.t
-            if recorder is not None and (recorder.wants(k) or stopped_by):
-                recorder.record(obs, cmd, vu)
-            if on_step is not None:
-                on_step(k, obs, cmd)
-            if last or stopped_by:
-                break
-            self.step_count += 1
-            k += 1
-            obs = self.observation = self._observe(state)
-            stop = should_stop() if should_stop is not None else False
-            if stop:
-                cause = f"interrupted by {stop}" if isinstance(stop, str) else "stopped"
-                stopped_by, error = "request", f"{cause} at t = {obs.t:.2f} s"
-        if stopped_by == "watchdog":
-            saved = f"instants up to t = {kept:.2f} s are kept" if kept is not None else "nothing kept"
-            error = f"watchdog stopped the run: {error}; {saved}"
-        complete = stopped_by is None
-        metrics = acc.result()
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            metrics = self.metrics_accumulator.result()
         metrics.update({
-            "steps": k,
-            "complete": complete,
-            "wall_seconds": time.perf_counter() - start,
+            "steps": self.step_count,
+            "complete": self.done and self.stopped_by is None,
+            "wall_seconds": time.perf_counter() - self._start,
             "backend": s.backend,
+            "controller": s.controller.kind,
             **self.world.stats(),
         })
+        error = self.error
+        if self.stopped_by == "watchdog":
+            kept = self._kept
+            saved = f"instants up to t = {kept:.2f} s are kept" if kept is not None else "nothing kept"
+            error = f"watchdog stopped the run: {error}; {saved}"
         if error:
             metrics["stop_reason"] = error
-        return RunResult(metrics, recorder, complete, error, stopped_by)
+        return metrics
+
+    def result(self, recorder: Recorder | None = None) -> RunResult:
+        """The :class:`RunResult` of the run so far."""
+        metrics = self.metrics()
+        return RunResult(metrics, recorder, metrics["complete"], metrics.get("stop_reason"),
+                         self.stopped_by)
 
 
 def run_scenario(scenario: Scenario, **kwargs: Any) -> RunResult:

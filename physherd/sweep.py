@@ -143,9 +143,12 @@ def parse_seeds(text: str) -> list[int]:
 
 
 def run_name(s: Scenario) -> str:
-    """``<model>_m<M>_n<N>_seed<S>_<backend>``, plus ``_<assignment>`` if not the paper's
-    and ``_regroup<R>`` with regrouping (``controller.regroup_radius = R``)."""
+    """``<model>_m<M>_n<N>_seed<S>_<backend>``, plus ``_<controller>`` if not ``implicit``,
+    ``_<assignment>`` if not the paper's and ``_regroup<R>`` with regrouping
+    (``controller.regroup_radius = R``)."""
     name = f"{s.herd.model}_m{s.herd.count}_n{s.herders.count}_seed{s.seed}_{s.backend}"
+    if s.controller.kind != "implicit":
+        name += f"_{s.controller.kind}"
     if s.controller.assignment != "paper":
         name += f"_{s.controller.assignment}"
     if s.controller.regroup_radius > 0:
@@ -156,8 +159,11 @@ def run_name(s: Scenario) -> str:
 def expand_grid(base: Scenario, out: str | Path, *, models: Sequence[str],
                 evaders: Sequence[int], herders: Sequence[int], seeds: Sequence[int],
                 backends: Sequence[str], assignments: Sequence[str] = ("paper",),
+                controllers: Sequence[str] | None = None,
                 trajectory: bool = False) -> list[RunTask]:
     """Every combination of the lists as one :class:`RunTask` over ``base``.
+
+    ``controllers`` (``controller.kind``) defaults to the base scenario's.
 
     Raises
     ------
@@ -165,9 +171,11 @@ def expand_grid(base: Scenario, out: str | Path, *, models: Sequence[str],
         If a combination is not a valid scenario (unknown model or backend, ...).
     """
     tasks = []
-    for backend, assignment, model, m, n, seed in product(backends, assignments, models,
-                                                          evaders, herders, seeds):
-        s = base.replace({"backend": backend, "controller.assignment": assignment,
+    kinds = list(controllers) if controllers else [base.controller.kind]
+    for kind, backend, assignment, model, m, n, seed in product(
+            kinds, backends, assignments, models, evaders, herders, seeds):
+        s = base.replace({"backend": backend, "controller.kind": kind,
+                          "controller.assignment": assignment,
                           "herd.model": model, "herd.count": m, "herders.count": n,
                           "seed": seed})
         tasks.append(RunTask(run_name(s), str(out), s.to_dict(), trajectory))
@@ -236,12 +244,14 @@ def execute(task: RunTask) -> RunOutcome:
     run (non-finite state) leaves no run folder and is reported as a failed
     :class:`RunOutcome`.  Sets the process's thread pools to one thread.
     """
+    from .registry import load_plugins
     from .runner import run_to_folder
     from .runtime import limit_threads
 
     tmp = Path(task.out) / f"{_tmp_prefix(task.name)}{os.getpid()}-{uuid.uuid4().hex[:8]}"
     try:
         limit_threads(1)
+        load_plugins()  # the components that $PHYSHERD_PLUGINS names, in this worker too
         scenario = Scenario.from_dict(task.scenario, source=task.name)
         result = run_to_folder(scenario, tmp, trajectory=task.trajectory)
         if not result.complete:

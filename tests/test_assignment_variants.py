@@ -45,7 +45,9 @@ def test_lloyd_converges_to_kmeans_fixed_point_and_reseeds_empty_clusters():
 
 def test_scenario_selects_the_method_and_rejects_unknown():
     assert isinstance(make_assignment("paper", 3), DynamicAssignment)
-    ctl = HerdingController(ControllerSpec(assignment="consistent"), 3, 4.0)
+    ctl = HerdingController()
+    s = Scenario().replace({"controller.assignment": "consistent", "herders.count": 3})
+    ctl.reset(s, np.random.default_rng(0), None)
     assert isinstance(ctl.assignment, ConsistentAssignment)
     assert ControllerSpec().assignment == "paper"
     with pytest.raises(ConfigError, match="controller.assignment must be one of"):

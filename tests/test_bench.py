@@ -11,7 +11,7 @@ from physherd.recorder import Recorder
 from physherd.scenario import HerdSpec, HerderSpec, Scenario
 from physherd.simulation import Simulation
 
-RESULT_KEYS = {"backend", "evaders", "herders", "model", "kmeans", "steps", "warmup", "median_step_ms",
+RESULT_KEYS = {"backend", "evaders", "herders", "model", "controller", "kmeans", "steps", "warmup", "median_step_ms",
                "mean_step_ms", "median_step_cpu_ms", "p10_step_ms", "p90_step_ms", "stages_ms", "stage_share",
                "steps_per_second", "realtime_factor", "peak_traced_bytes", "max_rss_bytes"}
 
@@ -32,7 +32,8 @@ def test_bench_json_structure(capsys):
     assert [(r["evaders"], r["herders"]) for r in out["results"]] == [(12, 3), (20, 3)]
     for r in out["results"]:
         assert RESULT_KEYS <= set(r)
-        assert set(r["stages_ms"]) == set(STAGES) and set(r["stage_share"]) == set(STAGES)
+        ran = set(STAGES) - {"regroup"}  # no regrouping in the default scenario
+        assert set(r["stages_ms"]) == ran and set(r["stage_share"]) == ran
         assert all(v >= 0 for v in r["stages_ms"].values())
         assert sum(r["stage_share"].values()) == pytest.approx(1.0)
         assert r["steps"] == 4 and r["peak_traced_bytes"] > 0 and r["max_rss_bytes"] > 0
@@ -43,7 +44,7 @@ def test_bench_table_lists_every_size(capsys):
                  "--warmup", "0"]) == 0
     lines = capsys.readouterr().out.splitlines()
     rows = [ln.split() for ln in lines if ln.strip() and ln.split()[0] == "10"]
-    assert [r[1] for r in rows] == ["2", "3"] and all(len(r) == 5 + len(STAGES) + 2 for r in rows)
+    assert [r[1] for r in rows] == ["2", "3"] and all(len(r) == 5 + len(STAGES) - 1 + 2 for r in rows)
 
 
 @pytest.mark.parametrize("argv", [["--evaders", "0"], ["--evaders", "a,b"], ["--steps", "0"],
@@ -70,7 +71,13 @@ def test_bench_loop_reproduces_simulation_run():
     got = loop.recorder.arrays()
     for key in ("evaders", "herders", "herder_velocity", "controlled", "centres"):
         np.testing.assert_array_equal(got[key], ref[key][:s.steps], err_msg=key)
-    np.testing.assert_array_equal(loop.obs.evaders, ref["evaders"][s.steps])
+    np.testing.assert_array_equal(loop.sim.observation.evaders, ref["evaders"][s.steps])
+
+
+def test_bench_times_the_scenarios_controller_stages(capsys):
+    """Regrouping is part of the loop bench times (the same Simulation.step)."""
+    r = bench(small().replace({"controller.regroup_radius": 50.0}), steps=3, warmup=1)
+    assert list(r["stages_ms"]) == list(STAGES) and r["stages_ms"]["regroup"] > 0
 
 
 def test_timed_herd_delegates_and_accumulates():

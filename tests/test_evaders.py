@@ -4,7 +4,6 @@ against central finite differences."""
 import numpy as np
 import pytest
 
-from controllers.implicit import implicit_jacobians
 from physherd.evaders import interaction_jacobian
 
 from .conftest import make_herd, random_state
@@ -122,7 +121,7 @@ def test_implicit_jacobians_match_finite_differences(model, controller_model):
     herd = make_herd(model, 30, seed=7)
     x, u = random_state(rng, 30, 4)
     e = np.array([2, 9, 17, 25])
-    f, dfdx, dfdu, drift = implicit_jacobians(herd, x, u, e, controller_model)
+    f, dfdx, dfdu, drift = herd.controlled_dynamics(x, u, e, controller_model)
 
     def f_e(xe, uu):
         xx = x.copy()
@@ -156,7 +155,7 @@ def test_coincident_points_stay_finite():
     u = np.zeros((3, 2))
     v = herd.velocity(x, u)
     assert np.isfinite(v).all()
-    f, dfdx, dfdu, _ = implicit_jacobians(herd, x, u, np.array([0, 1]), "full")
+    f, dfdx, dfdu, _ = herd.controlled_dynamics(x, u, np.array([0, 1]), "full")
     assert np.isfinite(f).all() and np.isfinite(dfdx).all() and np.isfinite(dfdu).all()
 
 

@@ -4,7 +4,10 @@ import numpy as np
 import pytest
 
 from controllers.gains import analyse_gains, check_gains, stability_condition
+from controllers.registry import ParameterError
 from physherd.errors import ConfigError
+from physherd.scenario import Scenario
+from physherd.simulation import Simulation
 
 
 @pytest.mark.parametrize("F, H, stable", [(0.25, 50, True), (1.0, 0.3, True), (0.25, 0.9, False),
@@ -16,8 +19,14 @@ def test_condition_is_F_times_H_above_a_quarter(F, H, stable):
 
 def test_check_gains_refuses_unstable():
     check_gains(0.25, 50.0)
-    with pytest.raises(ConfigError, match="stability condition"):
+    with pytest.raises(ParameterError, match="stability condition"):
         check_gains(0.25, 0.5)
+
+
+def test_simulation_refuses_unstable_gains_like_the_cli():
+    s = Scenario(duration=1.0).replace({"controller.H": 1.0})
+    with pytest.raises(ConfigError, match="break the stability condition of Eq. 10"):
+        Simulation(s)
 
 
 def test_step_figures_match_first_order_theory():

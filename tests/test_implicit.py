@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from controllers.implicit import ImplicitController, implicit_jacobians, saturate
+from controllers.geometry import saturate
+from controllers.implicit import ImplicitController
 
 from .conftest import make_herd
 
@@ -32,7 +33,7 @@ def test_unsaturated_command_imposes_desired_h_dynamics(model):
     ctl = ImplicitController(F=0.25, H=50.0, damping=1e-9, v_max=1e9)
     ref = np.array([-35.0, -35.0])
     udot = ctl.velocity(herd, x, u, e, ref, np.zeros(2))
-    f, dfdx, ju, _ = implicit_jacobians(herd, x, u, e)
+    f, dfdx, ju, _ = herd.controlled_dynamics(x, u, e)
     jx = dfdx + 0.25 * np.eye(6)
     hdot = jx @ f + ju @ udot.reshape(-1)
     np.testing.assert_allclose(hdot, -50.0 * ctl.h_, rtol=1e-5, atol=1e-8)
@@ -44,7 +45,7 @@ def test_h_definition():
     ctl = ImplicitController()
     ref, vref = np.array([-35.0, -35.0]), np.array([-0.2, 0.3])
     ctl.velocity(herd, x, u, e, ref, vref)
-    f, *_ = implicit_jacobians(herd, x, u, e)
+    f, *_ = herd.controlled_dynamics(x, u, e)
     expected = f + 0.25 * (x[e].reshape(-1) - np.tile(ref, 2)) - np.tile(vref, 2)
     np.testing.assert_allclose(ctl.h_, expected)
 

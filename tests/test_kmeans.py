@@ -6,6 +6,7 @@ import pytest
 import physherd  # noqa: F401  (imports physherd before controllers, as the package does)
 from controllers.assignment import DynamicAssignment, convex_hull_vertices
 from controllers.kmeans import kmeans, lloyd_kmeans, sklearn_kmeans
+from controllers.registry import ParameterError
 from physherd.errors import ConfigError
 from physherd.scenario import ControllerSpec, HerdSpec, HerderSpec, Scenario
 from physherd.simulation import Simulation
@@ -44,7 +45,7 @@ def test_numpy_kmeans_restarts_and_duplicates(n_init):
 def test_kmeans_choice_is_validated():
     with pytest.raises(ConfigError):
         ControllerSpec(kmeans="fast")
-    with pytest.raises(ConfigError):
+    with pytest.raises(ParameterError, match="unknown KMeans implementation 'fast'"):
         DynamicAssignment(4, kmeans="fast")
 
 

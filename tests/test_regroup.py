@@ -98,5 +98,6 @@ def test_regroup_names_runs_and_validates():
         Scenario().replace({"controller.regroup_radius": -1.0})
     with pytest.raises(ConfigError):
         ControllerSpec(regroup_standoff=float("nan"))
-    ctrl = HerdingController(ControllerSpec(), 3, 4.0)
+    ctrl = HerdingController()
+    ctrl.reset(Scenario().replace({"herders.count": 3}), np.random.default_rng(0), None)
     assert ctrl.spec.regroup_radius == 0.0

@@ -13,14 +13,14 @@ import numpy as np
 import pytest
 from scipy.spatial.distance import pdist
 
-import physherd.worlds
+import physherd.registry
 from physherd.runner import run_to_folder
 from physherd.scenario import Scenario
 
 pytestmark = [
     pytest.mark.slow,
-    pytest.mark.skipif("physics" not in physherd.worlds.WORLDS,
-                       reason="the 'physics' backend is not registered in physherd.worlds.WORLDS yet"),
+    pytest.mark.skipif("physics" not in physherd.registry.WORLDS,
+                       reason="the 'physics' backend is not registered in physherd.registry.WORLDS"),
 ]
 
 

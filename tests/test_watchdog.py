@@ -44,8 +44,8 @@ def _poison_command_at(monkeypatch, call, value=np.nan):
     act = HerdingController.act
     count = {"n": 0}
 
-    def bad_act(self, herd, obs, rng):
-        cmd = act(self, herd, obs, rng)
+    def bad_act(self, obs):
+        cmd = act(self, obs)
         count["n"] += 1
         if count["n"] == call:
             v = cmd.velocity.copy()
@@ -106,11 +106,11 @@ def test_controller_failure_is_reported_and_saved(monkeypatch, tmp_path):
     act = HerdingController.act
     count = {"n": 0}
 
-    def failing(self, herd, obs, rng):
+    def failing(self, obs):
         count["n"] += 1
         if count["n"] == 8:
             raise np.linalg.LinAlgError("Singular matrix")
-        return act(self, herd, obs, rng)
+        return act(self, obs)
 
     monkeypatch.setattr(HerdingController, "act", failing)
     res = run_to_folder(S, tmp_path)

@@ -55,10 +55,8 @@ def format_result(r: dict[str, Any]) -> str:
             f"{r['max_rss_bytes'] / 2**20:8.0f}")
 
 
-def _header() -> str:
-    from ..bench import STAGES
-
-    names = "  ".join(f"{k[:8]:>8s}" for k in STAGES)
+def _header(stages: list[str]) -> str:
+    names = "  ".join(f"{k[:8]:>8s}" for k in stages)
     return (f"{'m':>7s} {'n':>3s} {'median':>9s} {'p90':>9s} {'cpu':>9s}  {names}  {'step MiB':>8s} "
             f"{'RSS MiB':>8s}\n" + " " * 12 + "(ms per control period)")
 
@@ -80,10 +78,14 @@ def cmd_bench(args: argparse.Namespace) -> int:
             base.replace({"herd.count": m, "herders.count": n})
     if not args.json:
         print(f"physherd bench: {base.backend} backend, {base.herd.model} herd, "
-              f"{args.steps} periods after {args.warmup} warm-up, one thread")
-        print(_header())
+              f"{args.steps} periods after {args.warmup} warm-up, one thread, "
+              f"controller {base.controller.kind}")
+    shown: list[str] = []
 
     def show(r: dict[str, Any]) -> None:
+        if list(r["stages_ms"]) != shown:
+            shown[:] = list(r["stages_ms"])
+            print(_header(shown))
         print(format_result(r), flush=True)
 
     out = bench_many(base, evaders, herders, args.steps, args.warmup, args.record_every,

@@ -11,7 +11,8 @@ from typing import Any
 
 from ..errors import ConfigError, NonFiniteStateError
 from ..progress import ProgressBar
-from ..scenario import BACKENDS, HERD_MODELS, Scenario, load_scenario
+from ..registry import CONTROLLERS, ROBOTS, WORLDS, herd_models
+from ..scenario import Scenario, load_scenario
 from .render import add_video_arguments, check_video_flags, video_settings_from_args
 
 __all__ = ["register", "scenario_from_args", "add_scenario_arguments"]
@@ -20,15 +21,17 @@ __all__ = ["register", "scenario_from_args", "add_scenario_arguments"]
 def add_scenario_arguments(p: argparse.ArgumentParser) -> None:
     """The flags that build a scenario (shared by run, bench and sweep-like commands)."""
     p.add_argument("--scenario", metavar="FILE.toml", help="start from this scenario file")
-    p.add_argument("--model", choices=HERD_MODELS, help="evader model (default inverse)")
+    p.add_argument("--model", choices=herd_models(), help="evader model (default inverse)")
     p.add_argument("--evaders", type=int, metavar="M", help="number of evaders (default 50)")
     p.add_argument("--herders", type=int, metavar="N", help="number of herders (default 4)")
     p.add_argument("--seed", type=int, metavar="S", help="random seed (default 0)")
-    p.add_argument("--backend", choices=BACKENDS, help="world to simulate in")
+    p.add_argument("--backend", choices=WORLDS.names(), help="world to simulate in (default physics)")
     p.add_argument("--duration", type=float, metavar="SECONDS", help="simulated time (default 400)")
     p.add_argument("--dt", type=float, metavar="SECONDS", help="control period T (default 0.04)")
-    p.add_argument("--robot", choices=("holonomic", "unicycle"),
+    p.add_argument("--robot", choices=ROBOTS.names(),
                    help="herder robot model (default holonomic, the paper's)")
+    p.add_argument("--controller", choices=CONTROLLERS.names(),
+                   help="herders' controller (default implicit, the paper's)")
     p.add_argument("--controller-model", choices=("reduced", "full"),
                    help="controller's model of the controlled evaders")
     p.add_argument("--feedforward", action="store_true", default=None,
@@ -42,7 +45,7 @@ def add_scenario_arguments(p: argparse.ArgumentParser) -> None:
 _FLAG_KEYS = {
     "model": "herd.model", "evaders": "herd.count", "herders": "herders.count",
     "seed": "seed", "backend": "backend", "duration": "duration", "dt": "dt",
-    "robot": "robot.model", "controller_model": "controller.model", "feedforward": "controller.feedforward",
+    "robot": "robot.model", "controller": "controller.kind", "controller_model": "controller.model", "feedforward": "controller.feedforward",
     "gain_F": "controller.F", "gain_H": "controller.H",
 }
 
@@ -116,34 +119,47 @@ def summary(metrics: dict[str, Any], s: Scenario, out: Path) -> str:
     return "\n".join(lines)
 
 
-def cmd_run(args: argparse.Namespace) -> int:
-    from controllers.gains import check_gains
+def _check_video(args: argparse.Namespace) -> Any:
+    """The video settings of ``--video`` (None without it), checked before the run."""
+    check_video_flags(args)
+    if not args.video:
+        return None
+    from ..render.settings import check_video_path
+    from ..render.video import require_codec
 
+    settings = video_settings_from_args(args)
+    check_video_path(args.video)
+    require_codec(settings.codec)
+    return settings
+
+
+def _open_video(args: argparse.Namespace, s: Scenario, settings: Any) -> Any:
+    """The live video of ``--video``; one that cannot be written does not stop the run."""
+    if settings is None:
+        return None
+    from ..render.renderer import LiveVideo
+
+    video = LiveVideo(s, args.video, settings, record_every=args.record_every,
+                      float32=args.float32)
+    if video.error:
+        print(f"physherd run: warning: {video.error}; simulating without video", file=sys.stderr)
+    return video
+
+
+def cmd_run(args: argparse.Namespace) -> int:
     from ..io import ensure_dir, json_safe
     from ..preflight import check_run
     from ..runner import received_signal, run_to_folder, stop_on_signals
+    from ..runtime import limit_threads
+    from ..simulation import make_controller
 
     s = scenario_from_args(args)
-    check_gains(s.controller.F, s.controller.H)
+    make_controller(s)  # the controller's own checks (e.g. the gain condition), before any work
     check_run(s, not args.no_trajectory, args.record_every, args.float32)
-    check_video_flags(args)
-    video = None
-    if args.video:
-        from ..render.renderer import LiveVideo
-        from ..render.settings import check_video_path
-        from ..render.video import require_codec
-
-        settings = video_settings_from_args(args)
-        check_video_path(args.video)
-        require_codec(settings.codec)
+    settings = _check_video(args)
     out = ensure_dir(args.out or default_out(s))
-    if args.video:
-        # a video that cannot be written does not stop the run: its results come first
-        video = LiveVideo(s, args.video, settings, record_every=args.record_every,
-                          float32=args.float32)
-        if video.error:
-            print(f"physherd run: warning: {video.error}; simulating without video",
-                  file=sys.stderr)
+    video = _open_video(args, s, settings)
+    limit_threads(1)
     bar = ProgressBar(s.steps, label="physherd run", enabled=None if not args.quiet else False)
 
     def on_step(k: int, obs: Any, cmd: Any) -> None:

@@ -11,7 +11,7 @@ from typing import Any, Iterator
 
 from ..errors import ConfigError
 from ..paper import TABLE2_EVADERS, TABLE2_HERDERS
-from ..scenario import ASSIGNMENTS, BACKENDS, HERD_MODELS
+from ..registry import ASSIGNMENTS, CONTROLLERS, WORLDS, herd_models
 
 __all__ = ["register", "cmd_sweep"]
 
@@ -24,8 +24,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Run every combination of the lists, one folder per run under DIR "
                     "(written atomically). Running the same command again skips the runs "
                     "already done, so an interrupted sweep resumes where it stopped.")
-    p.add_argument("--models", default=",".join(HERD_MODELS), metavar="LIST",
-                   help=f"herd models (default {','.join(HERD_MODELS)})")
+    models = ",".join(m for m in herd_models() if m in ("inverse", "exponential", "mix"))
+    p.add_argument("--models", default=models, metavar="LIST",
+                   help=f"herd models: {', '.join(herd_models())} (default {models})")
     p.add_argument("--evaders", dest="evaders_list", default=_ints, metavar="LIST",
                    help=f"evader counts m, e.g. 10,50 or 10-12 (default {_ints})")
     p.add_argument("--herders", dest="herders_list",
@@ -33,9 +34,12 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="herder counts n (default 3,4,5,6)")
     p.add_argument("--seeds", default="0", metavar="LIST", help='seeds: "0-4" or "0,2,5" (default 0)')
     p.add_argument("--backend", dest="backends", metavar="LIST",
-                   help=f"world(s): {', '.join(BACKENDS)} (default: the base scenario's)")
+                   help=f"world(s): {', '.join(WORLDS.names())} (default: the base scenario's)")
+    p.add_argument("--controllers", metavar="LIST",
+                   help=f"controller(s): {', '.join(CONTROLLERS.names())} "
+                        "(default: the base scenario's, implicit)")
     p.add_argument("--assignment", dest="assignments", default="paper", metavar="LIST",
-                   help=f"assignment method(s): {', '.join(ASSIGNMENTS)} (default paper)")
+                   help=f"assignment method(s): {', '.join(ASSIGNMENTS.names())} (default paper)")
     p.add_argument("--scenario", metavar="FILE.toml", help="base scenario for every run")
     p.add_argument("--duration", type=float, metavar="SECONDS", help="simulated time (default 400)")
     p.add_argument("--dt", type=float, metavar="SECONDS", help="control period T (default 0.04)")
@@ -71,16 +75,13 @@ def _sigterm_interrupts() -> Iterator[None]:
         signal.signal(signal.SIGTERM, old)
 
 
-def cmd_sweep(args: argparse.Namespace) -> int:
-    from ..executors import make_executor
-    from ..io import ensure_dir, write_json
-    from ..progress import ProgressBar
-    from ..sweep import FAILURES_FILE, clean_stale, expand_grid, parse_ints, parse_list, \
-        parse_seeds, pending
+def _tasks(args: argparse.Namespace) -> list[Any]:
+    """The grid the flags describe, one task per run."""
+    from ..sweep import expand_grid, parse_ints, parse_list, parse_seeds
     from .run import scenario_from_args
 
     base = scenario_from_args(args)
-    tasks = expand_grid(
+    return expand_grid(
         base, args.out,
         models=parse_list(args.models, "--models"),
         evaders=parse_ints(args.evaders_list, "--evaders", minimum=1),
@@ -88,7 +89,26 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         seeds=parse_seeds(args.seeds),
         backends=parse_list(args.backends, "--backend") if args.backends else [base.backend],
         assignments=parse_list(args.assignments, "--assignment"),
+        controllers=parse_list(args.controllers, "--controllers") if args.controllers else None,
         trajectory=args.trajectory)
+
+
+def _outcome_line(outcome: Any) -> str:
+    """One line per finished run."""
+    if not outcome.ok:
+        return f"{outcome.name}: FAILED: {outcome.error}"
+    m = outcome.metrics
+    return (f"{outcome.name}: {m['success']}, L_mu {m['L_mu_paper']:.3g} | "
+            f"L_sigma {m['L_sigma_paper']:.3g} (paper units), {m['wall_seconds']:.1f} s")
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from ..executors import make_executor
+    from ..io import ensure_dir, write_json
+    from ..progress import ProgressBar
+    from ..sweep import FAILURES_FILE, clean_stale, pending
+
+    tasks = _tasks(args)
     if args.jobs < 1:
         raise ConfigError(f"--jobs must be >= 1, got {args.jobs}")
     executor = make_executor(args.executor, args.jobs, args.scheduler)
@@ -111,16 +131,11 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     try:
         with _sigterm_interrupts():
             for outcome in outcomes:
-                if outcome.ok:
-                    ok += 1
-                    m = outcome.metrics
-                    line = (f"{outcome.name}: {m['success']}, L_mu {m['L_mu_paper']:.3g} | "
-                            f"L_sigma {m['L_sigma_paper']:.3g} (paper units), "
-                            f"{m['wall_seconds']:.1f} s")
-                else:
+                ok += outcome.ok
+                if not outcome.ok:
                     failures.append({"name": outcome.name, "error": outcome.error,
                                      "detail": outcome.detail})
-                    line = f"{outcome.name}: FAILED: {outcome.error}"
+                line = _outcome_line(outcome)
                 if bar.enabled:  # clear the bar's line before printing
                     sys.stderr.write("\r\033[K")
                 say(f"[{ok + len(failures):{len(str(len(todo)))}d}/{len(todo)}] {line}")

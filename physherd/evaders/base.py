@@ -10,9 +10,12 @@ is vectorised over evaders and herders.
 
 from __future__ import annotations
 
-from typing import ClassVar, Mapping
+from collections.abc import Mapping
+from typing import Any, ClassVar
 
 import numpy as np
+
+from controllers.registry import Parameter
 
 __all__ = ["HerderRepulsion", "outer"]
 
@@ -23,16 +26,49 @@ def outer(d: np.ndarray) -> np.ndarray:
 
 
 class HerderRepulsion:
-    """Base class of a herder-repulsion model.
+    """Base class of an evader model's herder repulsion f_j^h (Eq. 3).
 
-    Subclasses set :attr:`name`, :attr:`model_id`, :attr:`parameters` (the
-    per-evader parameter names they read) and implement :meth:`velocity` and
-    :meth:`gradient`.
+    A model is one module: a subclass that sets :attr:`name`, :attr:`label`,
+    :attr:`colour` and :attr:`parameters`, implements :meth:`velocity` and
+    :meth:`gradient`, and is registered with
+    :func:`physherd.registry.register_evader_model`.  Every evader also feels
+    the evader-evader repulsion ``g_j sum_k d_kj / |d_kj|^2`` (Eq. 3, second
+    term; :mod:`physherd.evaders.interaction`).
+
+    Each parameter becomes the scenario key ``herd.<name>_<parameter>``
+    (e.g. ``herd.inverse_theta``) and reaches :meth:`velocity` as a
+    per-evader array under its own name (``p["theta"]``).
     """
 
+    #: ``herd.model`` name.
     name: ClassVar[str]
+    #: Integer stored per evader in trajectories (assigned on registration if unset).
     model_id: ClassVar[int]
-    parameters: ClassVar[tuple[str, ...]]
+    #: Legend label.
+    label: ClassVar[str]
+    #: RGB colour (0-255) of its evaders in videos and figures.
+    colour: ClassVar[tuple[int, int, int]] = (127, 127, 127)
+    #: The per-evader parameters it reads, with SI units and defaults.
+    parameters: ClassVar[tuple[Parameter, ...]] = ()
+    #: The parameter that ``herd.spread`` scales, 1 + spread U(-1, 1), with g_j (none if empty).
+    spread_parameter: ClassVar[str] = "theta"
+
+    @classmethod
+    def check(cls, values: Mapping[str, Any], min_distance: float) -> None:
+        """Check the model's scenario values together (nothing by default).
+
+        Parameters
+        ----------
+        values : mapping
+            The model's parameters by name (without the ``<name>_`` prefix).
+        min_distance : float
+            The herd's distance clamp [m].
+
+        Raises
+        ------
+        ConfigError
+            If the values do not fit together.
+        """
 
     def velocity(self, d: np.ndarray, r2: np.ndarray, p: Mapping[str, np.ndarray]) -> np.ndarray:
         """Repulsion velocity f_j^h of each evader [m/s].

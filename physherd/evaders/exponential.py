@@ -8,21 +8,42 @@ piecewise constant and is treated as constant in the gradient.
 
 from __future__ import annotations
 
-from typing import Mapping
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
+from controllers.registry import Parameter
+
+from ..errors import ConfigError
+from ..registry import register_evader_model
 from .base import HerderRepulsion, outer
 
 __all__ = ["Exponential"]
 
 
+@register_evader_model
 class Exponential(HerderRepulsion):
     """Gaussian-weighted herder repulsion with an alertness distance tau."""
 
     name = "exponential"
     model_id = 1
-    parameters = ("theta", "sigma", "tau", "beta")
+    label = "Exponential"
+    colour = (255, 127, 14)
+    parameters = (
+        Parameter("theta", 1.2, "1/s", "theta_j of theta d exp(-|d|^2/sigma^2)", positive=True),
+        Parameter("sigma", 20.0, "m", "sigma of the Gaussian weight", positive=True),
+        Parameter("tau", 10.0, "m", "alertness distance: with no herder closer the gain is "
+                  "beta theta", positive=True),
+        Parameter("beta", 0.5, "", "calm-down factor beta", minimum=0.0),
+    )
+
+    @classmethod
+    def check(cls, values: Mapping[str, Any], min_distance: float) -> None:
+        """sigma must not be below the distance clamp."""
+        if values["sigma"] < min_distance:
+            raise ConfigError(f"herd.exponential_sigma ({values['sigma']!r} m) must be >= "
+                              f"herd.min_distance ({min_distance!r} m)")
 
     @staticmethod
     def gain(r2: np.ndarray, p: Mapping[str, np.ndarray]) -> np.ndarray:

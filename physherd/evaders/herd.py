@@ -8,21 +8,34 @@ term that Implicit Control needs (Eq. 9).
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..scenario import HerdSpec
+from ..registry import EVADER_MODELS, MIXES
 from .base import HerderRepulsion
-from .exponential import Exponential
-from .interaction import interaction_velocity
-from .inverse import Inverse
+from .interaction import interaction_jacobian, interaction_velocity
 
-__all__ = ["MODELS", "Herd", "build_herd"]
+if TYPE_CHECKING:
+    from ..scenario import HerdSpec
 
-#: Registered behaviour models by name; a new model is one new module here.
-MODELS: dict[str, HerderRepulsion] = {m.name: m for m in (Inverse(), Exponential())}
-_BY_ID: dict[int, HerderRepulsion] = {m.model_id: m for m in MODELS.values()}
+__all__ = ["Herd", "build_herd", "model_by_id"]
+
+
+def model_by_id(model_id: int) -> HerderRepulsion:
+    """The registered evader model whose ``model_id`` this is.
+
+    Raises
+    ------
+    KeyError
+        If no registered model has that id.
+    """
+    for _, model in EVADER_MODELS.loaded():
+        if model.model_id == model_id:
+            return model  # type: ignore[no-any-return]
+    raise KeyError(f"no registered evader model has id {model_id}")
 
 
 @dataclass
@@ -32,10 +45,10 @@ class Herd:
     Parameters
     ----------
     model_ids : ndarray of int, shape (m,)
-        Behaviour model of each evader (``MODELS[name].model_id``).
+        Behaviour model of each evader (its registered ``model_id``).
     params : dict of str to ndarray, shape (m,)
-        Per-evader parameters (``theta``, ``sigma``, ``tau``, ``beta``);
-        entries a model does not read may be NaN.
+        Per-evader parameters by name (e.g. ``theta``, ``sigma``, ``tau``,
+        ``beta``); entries a model does not read may be NaN.
     gain : ndarray, shape (m,)
         Evader-evader repulsion gain g_j = gamma theta_j [m^2/s].
     min_distance : float
@@ -49,30 +62,31 @@ class Herd:
 
     def __post_init__(self) -> None:
         self.model_ids = np.asarray(self.model_ids, dtype=np.int8)
-        self._groups = [(model, np.flatnonzero(self.model_ids == mid))
-                        for mid, model in sorted(_BY_ID.items())
-                        if np.any(self.model_ids == mid)]
+        present = set(np.unique(self.model_ids).tolist())
+        self._groups = sorted((model_by_id(mid) for mid in present), key=lambda m: m.model_id)
 
     @property
     def size(self) -> int:
         """Number of evaders m."""
         return len(self.model_ids)
 
-    def _pairs(self, x: np.ndarray, u: np.ndarray):
+    def _pairs(self, x: np.ndarray, u: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         d = x[:, None, :] - u[None, :, :]
         r2 = np.einsum("knc,knc->kn", d, d)
         eps2 = self.min_distance ** 2
         clamped = r2 < eps2
         return d, np.maximum(r2, eps2), clamped
 
-    def _select(self, idx: np.ndarray):
+    def _select(self, idx: np.ndarray
+                ) -> Iterator[tuple[HerderRepulsion, np.ndarray, dict[str, np.ndarray]]]:
         """Yield (model, rows into idx, parameters of those evaders)."""
         ids = self.model_ids[idx]
-        for model, _ in self._groups:
+        for model in self._groups:
             rows = np.flatnonzero(ids == model.model_id)
             if len(rows):
                 ev = idx[rows]
-                yield model, rows, {k: self.params[k][ev] for k in model.parameters}
+                yield model, rows, {p.name: self.params[p.name][ev] for p in model.parameters}
 
     def herder_velocity(self, x: np.ndarray, u: np.ndarray,
                         idx: np.ndarray | None = None) -> np.ndarray:
@@ -120,30 +134,103 @@ class Herd:
         """The whole herd's f(x, u) (Eq. 4), shape (m, 2), before saturation."""
         return self.herder_velocity(x, u) + self.interaction(x)
 
+    def controlled_dynamics(self, x: np.ndarray, u: np.ndarray, controlled: np.ndarray,
+                            model: str = "reduced"
+                            ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """f_E and its Jacobians for the controlled evaders E (Eq. 9).
+
+        What Implicit Control needs of the evaders
+        (:class:`controllers.interface.EvaderModel`).
+
+        Parameters
+        ----------
+        x : ndarray, shape (m, 2)
+            All evader positions [m].
+        u : ndarray, shape (n, 2)
+            Herder positions [m].
+        controlled : ndarray of int, shape (p,)
+            The controlled evaders E.
+        model : {"reduced", "full"}
+            The controller's f_E: ``"reduced"`` (the authors': herder
+            repulsion plus repulsion among the controlled evaders only) or
+            ``"full"`` (repulsion from every evader, with the uncontrolled
+            evaders' motion entering dh/dt through ``drift``).
+
+        Returns
+        -------
+        f_e : ndarray, shape (2p,)
+            Model velocity of the controlled evaders.
+        dfdx : ndarray, shape (2p, 2p)
+            ``df_E / dx_E``.
+        dfdu : ndarray, shape (2p, 2n)
+            ``df_E / du`` (= J_u).
+        drift : ndarray, shape (2p,)
+            ``sum_{k not in E} df_E/dx_k f_k`` (zero for the reduced model).
+        """
+        e = np.asarray(controlled)
+        p = len(e)
+        xe = x[e]
+        fh, g = self.herder_gradient(xe, u, e)
+        sources, self_index = (xe, np.arange(p)) if model == "reduced" else (x, e)
+        fe, self_block, cross = interaction_jacobian(xe, self.gain[e], sources, self_index,
+                                                     self.min_distance)
+        dfdx_blocks = cross[:, self_index] if model == "full" else cross
+        dfdx_blocks = dfdx_blocks.copy()
+        dfdx_blocks[np.arange(p), np.arange(p)] += self_block + g.sum(axis=1)
+        drift = np.zeros(2 * p)
+        if model == "full":
+            others = np.ones(len(x), dtype=bool)
+            others[e] = False
+            if np.any(others):
+                f_all = self.velocity(x, u)
+                drift = np.einsum("pkab,kb->pa", cross[:, others], f_all[others]).reshape(-1)
+        return (fh + fe).reshape(-1), _blocks(dfdx_blocks), _blocks(-g), drift
+
+
+def _blocks(b: np.ndarray) -> np.ndarray:
+    """(p, q, 2, 2) blocks -> (2p, 2q) matrix."""
+    p, q = b.shape[:2]
+    return b.transpose(0, 2, 1, 3).reshape(2 * p, 2 * q)
+
 
 def build_herd(spec: HerdSpec, rng: np.random.Generator) -> Herd:
     """The herd of a scenario; draws mixed models and parameter spread from ``rng``.
 
-    Draw order (fixed, for reproducibility): model Bernoulli draws (mixed
-    herds only), then the theta spread (only when ``spec.spread > 0``).
+    Each evader gets its model's parameters from ``spec``
+    (``herd.<model>_<parameter>``); the spread factor ``1 + spread U(-1, 1)``
+    multiplies each model's :attr:`~HerderRepulsion.spread_parameter` and the
+    evader-evader gain g_j = gamma theta_j.  Draw order (fixed, for
+    reproducibility): model Bernoulli draws (mixed herds only), then the
+    spread (only when ``spec.spread > 0``).
     """
     m = spec.count
-    if spec.model == "mix":
-        ids = (rng.random(m) < spec.mix_probability).astype(np.int8)
+    models = _models_of(spec.model)
+    if len(models) == 2:
+        first, second = models
+        ids = np.where(rng.random(m) < spec.mix_probability, second.model_id,
+                       first.model_id).astype(np.int8)
     else:
-        ids = np.full(m, MODELS[spec.model].model_id, dtype=np.int8)
-    exp_id = MODELS["exponential"].model_id
-    is_exp = ids == exp_id
+        ids = np.full(m, models[0].model_id, dtype=np.int8)
     factor = np.ones(m)
     if spec.spread > 0:
         factor = 1.0 + spec.spread * rng.uniform(-1.0, 1.0, m)
-    theta = np.where(is_exp, spec.exponential_theta, spec.inverse_theta) * factor
-    nan = np.full(m, np.nan)
-    params = {
-        "theta": theta,
-        "sigma": np.where(is_exp, spec.exponential_sigma, nan),
-        "tau": np.where(is_exp, spec.exponential_tau, nan),
-        "beta": np.where(is_exp, spec.exponential_beta, nan),
-    }
+    params: dict[str, np.ndarray] = {}
+    for model in models:
+        rows = ids == model.model_id
+        prefix = getattr(model, "prefix", f"{model.name}_")
+        for p in model.parameters:
+            column = params.setdefault(p.name, np.full(m, np.nan))
+            column[rows] = getattr(spec, f"{prefix}{p.name}")
+    for model in models:
+        if model.spread_parameter:
+            rows = ids == model.model_id
+            params[model.spread_parameter][rows] *= factor[rows]
     gain = spec.repulsion_gain * factor  # g_j = gamma theta_j scales with theta_j
     return Herd(ids, params, gain, spec.min_distance)
+
+
+def _models_of(name: str) -> list[Any]:
+    """The registered model(s) a ``herd.model`` names (two for a mix)."""
+    return [EVADER_MODELS.get(n) for n in MIXES.get(name, (name,))]
+
+

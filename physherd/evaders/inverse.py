@@ -6,21 +6,30 @@ theta = 1.2 in 10 m units is 1200 m^3/s, NOTES §1).
 
 from __future__ import annotations
 
-from typing import Mapping
+from collections.abc import Mapping
 
 import numpy as np
 
+from controllers.registry import Parameter
+
+from ..registry import register_evader_model
 from .base import HerderRepulsion, outer
 
 __all__ = ["Inverse"]
 
 
+@register_evader_model
 class Inverse(HerderRepulsion):
     """Inverse-cube herder repulsion ``theta d / |d|^3`` (Eq. 3)."""
 
     name = "inverse"
     model_id = 0
-    parameters = ("theta",)
+    label = "Inverse"
+    colour = (31, 119, 180)
+    parameters = (
+        Parameter("theta", 1200.0, "m^3/s", "theta_j of theta d/|d|^3 (the paper's 1.2 in 10 m "
+                  "units)", positive=True),
+    )
 
     def velocity(self, d: np.ndarray, r2: np.ndarray, p: Mapping[str, np.ndarray]) -> np.ndarray:
         w = r2 ** -1.5

@@ -87,15 +87,15 @@ def _panel(ax: Any, run: SavedRun, k0: int, k1: int, show_assignment: bool) -> N
     he = np.asarray(a["herders"][idx], dtype=float)
     ref = np.asarray(a["reference"][idx], dtype=float)
     models = run.evader_models
-    trail_col = [style.rgb01(style.MODEL_COLOURS[m]) + (0.35,) for m in models]
+    trail_col = [style.rgb01(style.model_colour(m)) + (0.35,) for m in models]
     ax.add_collection(LineCollection(np.swapaxes(ev, 0, 1), colors=trail_col, linewidths=0.6))
     ax.add_collection(LineCollection(np.swapaxes(he, 0, 1), colors=[style.rgb01(style.HERDER)],
                                      linewidths=1.2))
     for m in sorted(set(models.tolist())):
         sel = models == m
-        name = style.MODEL_NAMES[m]
+        name = style.model_label(m)
         ax.scatter(ev[0, sel, 0], ev[0, sel, 1], s=14, facecolors="none",
-                   edgecolors=[style.rgb01(style.MODEL_COLOURS[m])], linewidths=0.9,
+                   edgecolors=[style.rgb01(style.model_colour(m))], linewidths=0.9,
                    label=f"{name}: initial", zorder=3)
         ax.scatter(ev[-1, sel, 0], ev[-1, sel, 1], s=10, c=[style.rgb01(_FINAL[m])],
                    label=f"{name}: final", zorder=4)
@@ -169,7 +169,7 @@ def assignment_figure(run: SavedRun, path: str | Path, time: float = 0.0) -> flo
     x, u = inst.evaders, inst.herders
     models = run.evader_models
     grey = (0.72, 0.72, 0.72)
-    ev_col = [style.rgb01(style.MODEL_COLOURS[m]) for m in models]
+    ev_col = [style.rgb01(style.model_colour(m)) for m in models]
     hull = np.vstack([x[inst.hull], x[inst.hull[:1]]])
     pts = np.vstack([x, u, inst.reference[None]])
     lo, hi = pts.min(axis=0), pts.max(axis=0)

@@ -143,15 +143,15 @@ class FrameDrawer:
         tx = int(x + 30 * self.ui)
         present = sorted(set(self.models.tolist())) or [0]
         for model in present:
-            self._evader(img, (sx, y - 5 * self.ui), style.MODEL_COLOURS[model])
-            self._text(img, f"{style.MODEL_NAMES[model]} evader", tx, y)
+            self._evader(img, (sx, y - 5 * self.ui), style.model_colour(model))
+            self._text(img, f"{style.model_label(model)} evader", tx, y)
             y += self.line
         c0 = style.cluster_colour(0)
-        self._evader(img, (sx, y - 5 * self.ui), style.MODEL_COLOURS[present[0]])
+        self._evader(img, (sx, y - 5 * self.ui), style.model_colour(present[0]))
         self._controlled(img, (sx, y - 5 * self.ui), c0)
         self._text(img, "controlled evader", tx, y)
         y += self.line
-        self._evader(img, (sx, y - 5 * self.ui), style.MODEL_COLOURS[present[0]])
+        self._evader(img, (sx, y - 5 * self.ui), style.model_colour(present[0]))
         self._hull_vertex(img, (sx, y - 5 * self.ui), c0)
         self._text(img, "other hull vertex", tx, y)
         y += self.line
@@ -268,7 +268,7 @@ class FrameDrawer:
                 cv2.line(img, self._fx(centres[label]), self._fx(ev[j]),
                          _c(style.cluster_colour(label)), 1, _AA, _SHIFT)
         # evaders, coloured by model
-        colours = [_c(c) for c in style.MODEL_COLOURS]
+        colours = {m: _c(style.model_colour(m)) for m in set(self.models.tolist())}
         rad = int(round(self.r_evader * _ONE))
         for (x, y), model in zip(cam.to_fixed(inst.evaders).tolist(), self.models.tolist()):
             cv2.circle(img, (x, y), rad, colours[model], -1, _AA, _SHIFT)

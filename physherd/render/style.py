@@ -1,21 +1,38 @@
 """Colours and symbol sizes shared by the videos and the figures.
 
 Colours are RGB tuples in 0-255 (matplotlib's ``tab10`` hues); :func:`bgr`
-converts one for OpenCV.  Evaders are coloured by model, herders are red,
+converts one for OpenCV.  Evaders are coloured by model (each registered
+evader model declares its colour and label), herders are red,
 and the KMeans clusters of the hull take the remaining hues in turn.
 """
 
 from __future__ import annotations
 
-__all__ = ["MODEL_COLOURS", "MODEL_NAMES", "HERDER", "HERDER_EDGE", "REFERENCE", "HULL",
+from ..evaders import model_by_id
+
+__all__ = ["model_colour", "model_label", "HERDER", "HERDER_EDGE", "REFERENCE", "HULL",
            "BACKGROUND", "GRID", "PANEL", "TEXT", "TRAIL_EVADER", "TRAIL_HERDER",
            "CLUSTER_COLOURS", "cluster_colour", "bgr", "rgb01"]
 
 Colour = tuple[int, int, int]
 
-#: Evader colour by model id (0 = Inverse, 1 = Exponential).
-MODEL_COLOURS: tuple[Colour, ...] = ((31, 119, 180), (255, 127, 14))
-MODEL_NAMES = ("Inverse", "Exponential")
+
+
+def model_colour(model_id: int) -> Colour:
+    """Colour of an evader model's evaders (the model's registered ``colour``)."""
+    try:
+        colour: Colour = tuple(model_by_id(int(model_id)).colour)  # type: ignore[assignment]
+    except KeyError:  # a model this process has not registered (a plugin's)
+        return (127, 127, 127)
+    return colour
+
+
+def model_label(model_id: int) -> str:
+    """Legend label of an evader model (its registered ``label``)."""
+    try:
+        return str(model_by_id(int(model_id)).label)
+    except KeyError:
+        return f"model {int(model_id)}"
 HERDER: Colour = (214, 39, 40)
 HERDER_EDGE: Colour = (110, 15, 15)
 REFERENCE: Colour = (0, 0, 0)

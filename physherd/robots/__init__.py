@@ -5,36 +5,37 @@
 * :class:`Unicycle`: differential drive with turn-rate and acceleration
   limits, tracking the command with a look-ahead point.
 
-A new robot model is one new module here plus an entry in :data:`ROBOTS`.
+The models register themselves in :data:`physherd.registry.ROBOTS`
+(``robot.model``); a new robot model is one module
+(:class:`~physherd.robots.base.RobotModel`).
 """
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-from ..scenario import Scenario
+from ..registry import ROBOTS, lookup
 from .base import Motion, RobotModel
 from .holonomic import Holonomic
 from .unicycle import Unicycle
 
-__all__ = ["RobotModel", "Motion", "Holonomic", "Unicycle", "ROBOTS", "make_robot",
-           "initial_headings"]
+if TYPE_CHECKING:
+    from ..scenario import Scenario
 
-ROBOTS: dict[str, type[RobotModel]] = {"holonomic": Holonomic, "unicycle": Unicycle}
-
-#: Acceleration limit used when ``robot.a_max`` is not set [m/s^2].
-DEFAULT_A_MAX = {"holonomic": 0.0, "unicycle": 4.0}
+__all__ = ["RobotModel", "Motion", "Holonomic", "Unicycle", "make_robot", "initial_headings"]
 
 
 def make_robot(scenario: Scenario) -> RobotModel:
     """The robot model of a scenario's herders (``[robot]`` section)."""
     r = scenario.robot
-    v_max, dt = scenario.herders.v_max, scenario.dt
-    a_max = DEFAULT_A_MAX[r.model] if r.a_max is None else r.a_max
-    if r.model == "unicycle":
-        return Unicycle(v_max, dt, omega_max=r.omega_max, a_max=a_max,
-                        alpha_max=r.alpha_max, lookahead=r.lookahead, reverse=r.reverse)
-    return Holonomic(v_max, dt, a_max=a_max)
+    cls = lookup(ROBOTS, r.model)
+    a_max = cls.default_a_max if r.a_max is None else r.a_max
+    prefix = getattr(cls, "prefix", f"{r.model}_")
+    options = {p.name: getattr(r, f"{prefix}{p.name}") for p in cls.parameters}
+    robot: RobotModel = cls(scenario.herders.v_max, scenario.dt, a_max=a_max, **options)
+    return robot
 
 
 def initial_headings(herders: np.ndarray, center: tuple[float, float]) -> np.ndarray:

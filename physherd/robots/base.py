@@ -16,6 +16,8 @@ from typing import ClassVar
 
 import numpy as np
 
+from controllers.registry import Parameter
+
 __all__ = ["RobotModel", "Motion"]
 
 
@@ -47,6 +49,10 @@ class Motion:
 class RobotModel(ABC):
     """A herder robot model.
 
+    A new robot model is one module: a subclass registered with
+    :func:`physherd.registry.register_robot`, constructed as
+    ``cls(v_max, dt, a_max=..., **parameters)``.
+
     Parameters
     ----------
     v_max : float
@@ -57,6 +63,11 @@ class RobotModel(ABC):
 
     #: Name of the model (``--robot``).
     name: ClassVar[str]
+    #: Acceleration limit used when ``robot.a_max`` is not set [m/s^2] (0 = none).
+    default_a_max: ClassVar[float] = 0.0
+    #: Scenario parameters beyond ``robot.a_max`` (keys ``robot.<prefix><name>``),
+    #: passed to the constructor by name.
+    parameters: ClassVar[tuple[Parameter, ...]] = ()
 
     def __init__(self, v_max: float, dt: float) -> None:
         self.v_max = v_max

@@ -12,13 +12,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from controllers.implicit import saturate
+from controllers.geometry import saturate
 
+from ..registry import register_robot
 from .base import Motion, RobotModel
 
 __all__ = ["Holonomic"]
 
 
+@register_robot("holonomic")
 class Holonomic(RobotModel):
     """Point robot with a speed limit and an optional acceleration limit.
 
@@ -33,6 +35,7 @@ class Holonomic(RobotModel):
     """
 
     name = "holonomic"
+    default_a_max = 0.0
 
     def __init__(self, v_max: float, dt: float, a_max: float = 0.0) -> None:
         super().__init__(v_max, dt)

@@ -24,11 +24,15 @@ from __future__ import annotations
 
 import numpy as np
 
+from controllers.registry import Parameter
+
+from ..registry import register_robot
 from .base import Motion, RobotModel
 
 __all__ = ["Unicycle"]
 
 
+@register_robot("unicycle")
 class Unicycle(RobotModel):
     """Differential-drive robot tracking velocity commands with a look-ahead point.
 
@@ -51,6 +55,17 @@ class Unicycle(RobotModel):
     """
 
     name = "unicycle"
+    default_a_max = 4.0
+    #: The scenario keys are ``robot.<name>``, without a prefix.
+    prefix = ""
+    parameters = (
+        Parameter("omega_max", 3.0, "rad/s", "turn-rate limit", positive=True),
+        Parameter("alpha_max", 0.0, "rad/s^2", "angular-acceleration limit; 0 = none",
+                  minimum=0.0),
+        Parameter("lookahead", 0.5, "m", "distance of the tracked point ahead of the axle",
+                  positive=True),
+        Parameter("reverse", True, "", "may drive backwards (v in [-v_max, v_max])"),
+    )
 
     def __init__(self, v_max: float, dt: float, omega_max: float = 3.0, a_max: float = 4.0,
                  alpha_max: float = 0.0, lookahead: float = 0.5, reverse: bool = True) -> None:

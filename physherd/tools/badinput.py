@@ -287,7 +287,8 @@ CASES: tuple[BadInput, ...] = (
     _api('Simulation("scenario.toml")', "Simulation needs a Scenario"),
     _api('run_to_folder(Scenario(duration=0.4, backend="kinematic"), "out", record_every=0)',
          "must be a whole number >= 1"),
-    _api("check_gains(0.25, 1.0)", "stability condition"),
+    _api('Simulation(Scenario(duration=1.0).replace({"controller.H": 1.0}))',
+         "stability condition"),
     # -- file-system faults
     _fs(f"{_RUN} --out f", "output path f exists and is not a folder", files=(("f", ""),)),
     _fs(f"{_RUN} --out f/x", "cannot create output folder f/x: Not a directory", files=(("f", ""),)),

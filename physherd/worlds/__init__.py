@@ -1,26 +1,29 @@
-"""Worlds that simulate the herd: one module per world, registered by name."""
+"""Worlds that simulate the herd: one module per world, registered by name.
+
+The built-in worlds (``physics``, ``kinematic``) are registered in
+:data:`physherd.registry.WORLDS` and imported on first use.
+"""
 
 from __future__ import annotations
 
-import importlib
+from typing import TYPE_CHECKING
 
-from ..errors import ConfigError
-from ..scenario import BACKENDS, Scenario
+from ..registry import WORLDS, lookup
 from .base import World
 
-__all__ = ["World", "WORLDS", "make_world"]
+if TYPE_CHECKING:
+    from ..scenario import Scenario
 
-#: Backend name -> "module:Class", imported on first use.
-WORLDS: dict[str, str] = {
-    "physics": "physherd.worlds.physics:PhysicsWorld",
-    "kinematic": "physherd.worlds.kinematic:KinematicWorld",
-}
+__all__ = ["World", "make_world"]
 
 
 def make_world(scenario: Scenario) -> World:
-    """The world named by ``scenario.backend``, constructed for it."""
-    target = WORLDS.get(scenario.backend)
-    if target is None:
-        raise ConfigError(f"backend must be one of {', '.join(BACKENDS)}; got {scenario.backend!r}")
-    module, _, cls = target.partition(":")
-    return getattr(importlib.import_module(module), cls)(scenario)
+    """The world named by ``scenario.backend``, constructed for it.
+
+    Raises
+    ------
+    ConfigError
+        If no world of that name is registered.
+    """
+    world: World = lookup(WORLDS, scenario.backend)(scenario)
+    return world

@@ -9,12 +9,13 @@ and per-run statistics for ``metrics.json``.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
-from ..evaders import Herd
-from ..scenario import Scenario
+if TYPE_CHECKING:
+    from ..evaders import Herd
+    from ..scenario import Scenario
 
 __all__ = ["World"]
 
@@ -23,7 +24,9 @@ class World(ABC):
     """A simulated world of evaders and herders.
 
     Life cycle: construct with the scenario (stores it only), :meth:`reset`
-    with the initial state, then :meth:`step` once per control period.
+    with the initial state, then :meth:`step` once per control period.  A
+    new world is one module: a subclass registered with
+    :func:`physherd.registry.register_world` (``backend = name``).
 
     Parameters
     ----------
@@ -33,6 +36,8 @@ class World(ABC):
 
     #: Name of the backend (``--backend``).
     name: ClassVar[str]
+    #: The evaders' model f(x, u) the world integrates (set by :meth:`reset`).
+    herd: Herd
 
     def __init__(self, scenario: Scenario) -> None:
         self.scenario = scenario

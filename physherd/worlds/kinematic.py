@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from controllers.implicit import saturate
+from controllers.geometry import saturate
 
 from ..evaders import Herd
 from ..robots import initial_headings, make_robot

@@ -51,7 +51,7 @@ import numpy as np
 import pymunk
 import pymunk.batch as pb
 
-from controllers.implicit import saturate
+from controllers.geometry import saturate
 
 from ..evaders import Herd
 from ..robots import RobotModel, initial_headings, make_robot

@@ -1,0 +1,36 @@
+"""Small geometric helpers shared by the controllers and the worlds that run them.
+
+This is the one home of the speed clamp: Implicit Control saturates its
+command (Eq. 8 is followed by a norm clamp at v_max, NOTES §3), and the
+worlds saturate every evader and herder speed the same way.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["saturate"]
+
+
+def saturate(v: np.ndarray, v_max: float) -> np.ndarray:
+    """Clamp the norm of each row of ``v`` to ``v_max``, keeping its direction.
+
+    ``sat(v) = v min(1, v_max / |v|)`` row by row.  Rows at or under
+    ``v_max`` are returned unchanged; a non-finite row stays non-finite (it
+    is not clamped away, so a run's watchdog sees it).
+
+    Parameters
+    ----------
+    v : ndarray, shape (k, 2)
+        Velocities [m/s].
+    v_max : float
+        Speed limit [m/s].
+
+    Returns
+    -------
+    ndarray, shape (k, 2)
+    """
+    speed = np.sqrt(np.einsum("ij,ij->i", v, v))
+    scale = np.ones_like(speed)
+    np.divide(v_max, speed, out=scale, where=speed > v_max)
+    return v * scale[:, None]
