@@ -14,7 +14,8 @@ import importlib
 import os
 import signal
 import sys
-from typing import Any, Iterator, NoReturn, Sequence
+from collections.abc import Iterator, Sequence
+from typing import Any, NoReturn
 
 from .errors import ConfigError, PhysherdError
 
@@ -53,11 +54,27 @@ def build_parser() -> argparse.ArgumentParser:
     """The full argument parser with every subcommand."""
     parser = _Parser(prog="physherd",
                      description="Multi-robot implicit control of massive herds.")
+    parser.add_argument("--plugin", action="append", default=[], metavar="MODULE",
+                        help="import MODULE first, e.g. one that registers a new evader model, "
+                             "controller, robot or world (repeatable; also $PHYSHERD_PLUGINS)")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     for name in COMMANDS:
         importlib.import_module(f"physherd.commands.{name}").register(sub)
     return parser
+
+
+def _load_plugins(argv: Sequence[str] | None) -> None:
+    """Import the ``--plugin`` modules (before the parser: they add choices), and pass them
+    on to sweep workers through ``$PHYSHERD_PLUGINS``."""
+    from .registry import PLUGINS_ENV, load_plugins
+
+    pre = argparse.ArgumentParser(add_help=False)
+    pre.add_argument("--plugin", action="append", default=[])
+    known, _ = pre.parse_known_args(sys.argv[1:] if argv is None else list(argv))
+    names = load_plugins(known.plugin)
+    if names:
+        os.environ[PLUGINS_ENV] = ",".join(names)
 
 
 class Terminated(KeyboardInterrupt):
@@ -128,6 +145,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     130 SIGINT; 141 standard output closed early (``| head``: SIGPIPE's code,
     the command did not finish); 143 SIGTERM.
     """
+    try:
+        _load_plugins(argv)
+    except ConfigError as exc:
+        print(f"physherd: error: {exc}", file=sys.stderr)
+        return 2
     parser = build_parser()
     args = parser.parse_args(argv)
     stdout, sys.stdout = sys.stdout, _CheckedStdout(sys.stdout)

@@ -33,7 +33,6 @@ from unittest import mock
 
 import numpy as np
 
-from controllers.gains import check_gains
 from physherd.cli import main
 from physherd.errors import ConfigError
 from physherd.runner import run_to_folder
@@ -479,7 +478,9 @@ CASES: tuple[BadInput, ...] = (
     _api('run_to_folder(Scenario(duration=0.4, backend="kinematic"), "out", record_every=0)',
          lambda: run_to_folder(Scenario(duration=0.4, backend="kinematic"), "out", record_every=0),
          "must be a whole number from 1 to 1e+09"),
-    _api("check_gains(0.25, 1.0)", lambda: check_gains(0.25, 1.0), "stability condition"),
+    _api('Simulation(Scenario(duration=1.0).replace({"controller.H": 1.0}))',
+         lambda: Simulation(Scenario(duration=1.0).replace({"controller.H": 1.0})),
+         "stability condition"),
     # -- file-system faults
     _fs(f"{_RUN} --out f", "output path f exists and is not a folder", files=(("f", ""),)),
     _fs(f"{_RUN} --out f/x", "cannot create output folder f/x: Not a directory", files=(("f", ""),)),
