@@ -555,6 +555,7 @@ CASES: tuple[BadInput, ...] = (
     _cli("run --scenario ''", "scenario file path is empty"),
     _cli("run --set 'herd.count=3\nseed=5'", "--set herd.count: the value must be one line"),
     _cli("run --set 'herd.model=mix\tx'", "--set herd.model: the value must be one line"),
+    _cli("run --set 'herd\n.count=3'", "--set key 'herd\\n.count' holds a line break"),
     _fs(f"run {_TINY} --json --out out", "cannot write to standard output: No space left on device",
         fault="stdout on a full disk"),
     _fs(f"sweep {_TINY} --models inverse --herders 3,4 --seeds 0-5 --out sw", "",

@@ -93,6 +93,8 @@ def scenario_from_args(args: argparse.Namespace) -> Scenario:
         key, sep, value = item.partition("=")
         if not sep or not key.strip():
             raise ConfigError(f"--set expects KEY=VALUE, got {item!r}")
+        if not key.isprintable():
+            raise ConfigError(f"--set key {key!r} holds a line break or control character")
         overrides[key.strip()] = parse_set_value(value.strip(), key.strip())
     return base.replace(overrides) if overrides else base
 
