@@ -215,34 +215,33 @@ def bench(scenario: Scenario, steps: int = 200, warmup: int = 20, record_every: 
         loop.step()
     timed = [loop.step() for _ in range(steps)]
     peak = _traced_peak(loop, memory_steps)
+    return {"backend": scenario.backend, "evaders": scenario.herd.count,
+            "herders": scenario.herders.count, "model": scenario.herd.model,
+            "controller": scenario.controller.kind, "kmeans": scenario.controller.kmeans,
+            "steps": steps, "warmup": warmup, **_timings(timed, scenario.dt),
+            "peak_traced_bytes": peak, "max_rss_bytes": _max_rss(), **loop.sim.world.stats()}
+
+
+def _timings(timed: list[tuple[dict[str, float], float]], dt: float) -> dict[str, Any]:
+    """Medians and percentiles of the timed periods (see :func:`bench`)."""
     names = [k for k in STAGES if any(k in st for st, _ in timed)]
     times = np.array([[st.get(k, 0.0) for k in names] for st, _ in timed])
     cpu = np.array([c for _, c in timed])
     per_step = times.sum(axis=1) * 1e3
     medians = np.median(times, axis=0) * 1e3
     med = float(np.median(per_step))
+    total = medians.sum()
     return {
-        "backend": scenario.backend,
-        "evaders": scenario.herd.count,
-        "herders": scenario.herders.count,
-        "model": scenario.herd.model,
-        "controller": scenario.controller.kind,
-        "kmeans": scenario.controller.kmeans,
-        "steps": steps,
-        "warmup": warmup,
         "median_step_ms": med,
         "mean_step_ms": float(per_step.mean()),
         "median_step_cpu_ms": float(np.median(cpu) * 1e3),
         "p10_step_ms": float(np.percentile(per_step, 10)),
         "p90_step_ms": float(np.percentile(per_step, 90)),
-        "stages_ms": {name: float(v) for name, v in zip(names, medians)},
-        "stage_share": {name: float(v / medians.sum()) if medians.sum() > 0 else 0.0
-                        for name, v in zip(names, medians)},
+        "stages_ms": {name: float(v) for name, v in zip(names, medians, strict=True)},
+        "stage_share": {name: float(v / total) if total > 0 else 0.0
+                        for name, v in zip(names, medians, strict=True)},
         "steps_per_second": 1e3 / med if med > 0 else float("inf"),
-        "realtime_factor": scenario.dt * 1e3 / med if med > 0 else float("inf"),
-        "peak_traced_bytes": peak,
-        "max_rss_bytes": _max_rss(),
-        **loop.sim.world.stats(),
+        "realtime_factor": dt * 1e3 / med if med > 0 else float("inf"),
     }
 
 

@@ -1,7 +1,7 @@
 """Table 2 of the paper from a sweep's ``metrics.json`` files.
 
 The runs of a sweep folder are grouped by everything in their scenario except
-the grid's own fields (model, m, n, seed): one group per backend, assignment
+the grid's own fields (model, m, n, seed): one group per backend, controller, assignment
 method and any other difference of the base scenario.  Each group gives the
 paper's Table 2 layout: one block per herd type, rows m (evaders), columns n
 (herders), each cell the mean (± sample standard deviation over seeds) of
@@ -113,7 +113,8 @@ class Group:
     Attributes
     ----------
     label : str
-        ``backend, assignment`` and any other differences from the defaults.
+        ``backend, assignment`` (``backend, controller`` for a controller other
+        than the paper's) and any other differences from the defaults.
     cells : dict
         ``(model, m, n) -> Cell``.
     """
@@ -170,10 +171,17 @@ def _flatten(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
 
 
 def _label(flat: dict[str, Any], defaults: dict[str, Any]) -> str:
-    head = f"{flat.get('backend')}, assignment {flat.get('controller.assignment', 'paper')}"
+    """``backend, assignment A`` for the paper's controller, ``backend, controller K``
+    for another (runs made before ``controller.kind`` existed are ``implicit``), then the
+    other parameters that differ from the defaults."""
+    kind = flat.get("controller.kind", "implicit")
+    if kind == "implicit":
+        head = f"{flat.get('backend')}, assignment {flat.get('controller.assignment', 'paper')}"
+    else:
+        head = f"{flat.get('backend')}, controller {kind}"
+    shown = {"backend", "controller.assignment", "controller.kind"}
     diffs = [f"{k}={json.dumps(v)}" for k, v in sorted(flat.items())
-             if k not in _GRID_KEYS | {"backend", "controller.assignment"}
-             and defaults.get(k) != v]
+             if k not in _GRID_KEYS | shown and defaults.get(k) != v]
     return head + (f" ({', '.join(diffs)})" if diffs else "")
 
 

@@ -24,6 +24,7 @@ def int_list(text: str) -> list[int]:
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``physherd bench`` (time the control loop) to the subcommands."""
     p = sub.add_parser("bench", help="time the control loop per stage",
                        conflict_handler="resolve",
                        description="Warm up, then time control periods of the loop stage by "
@@ -62,6 +63,7 @@ def _header(stages: list[str]) -> str:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
+    """Run ``physherd bench``; returns the exit code (bad input raises ConfigError)."""
     from ..bench import bench_many
 
     if args.steps < 1:

@@ -14,6 +14,7 @@ __all__ = ["register"]
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``physherd gains`` (check and analyse the gains F and H) to the subcommands."""
     p = sub.add_parser("gains", help="analyse Implicit Control's gains F and H",
                        description="Check the paper's stability condition for F and H "
                                    "(Eq. 10) and print the desired closed loop's "
@@ -27,6 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_gains(args: argparse.Namespace) -> int:
+    """Run ``physherd gains``; returns the exit code (bad input raises ConfigError)."""
     from controllers.gains import analyse_gains
 
     from ..scenario import ControllerSpec, _finite

@@ -52,6 +52,7 @@ def video_settings_from_args(args: argparse.Namespace) -> "VideoSettings":
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``physherd render`` (render a saved run) to the subcommands."""
     p = sub.add_parser("render", help="render a saved run: MP4 video or PNG figures",
                        description="Render a run saved by 'physherd run --out DIR' without "
                                    "simulating it again: an MP4 video, the paper's Fig. 2/3-"
@@ -68,6 +69,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_render(args: argparse.Namespace) -> int:
+    """Run ``physherd render``; returns the exit code (bad input raises ConfigError)."""
     from ..render.instant import load_run
 
     if not (args.video or args.figure or args.assignment_figure):

@@ -79,6 +79,7 @@ def default_out(s: Scenario) -> Path:
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``physherd run`` (simulate one run) to the subcommands."""
     p = sub.add_parser("run", help="simulate one herding run",
                        description="Simulate one herding run and write DIR/metrics.json "
                                    "and DIR/trajectory.npz.")
@@ -147,6 +148,7 @@ def _open_video(args: argparse.Namespace, s: Scenario, settings: Any) -> Any:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
+    """Run ``physherd run``; returns the exit code (bad input raises ConfigError)."""
     from ..io import ensure_dir, json_safe
     from ..preflight import check_run
     from ..runner import received_signal, run_to_folder, stop_on_signals

@@ -19,6 +19,7 @@ _ints = ",".join(str(v) for v in TABLE2_EVADERS)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``physherd sweep`` (run a grid of scenarios) to the subcommands."""
     p = sub.add_parser(
         "sweep", help="run a grid of scenarios (Table 2), parallel and resumable",
         description="Run every combination of the lists, one folder per run under DIR "
@@ -103,6 +104,7 @@ def _outcome_line(outcome: Any) -> str:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
+    """Run ``physherd sweep``; returns the exit code (bad input raises ConfigError)."""
     from ..executors import make_executor
     from ..io import ensure_dir, write_json
     from ..progress import ProgressBar

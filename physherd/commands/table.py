@@ -8,6 +8,7 @@ __all__ = ["register", "cmd_table"]
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``physherd table`` (tabulate a sweep folder) to the subcommands."""
     p = sub.add_parser("table", help="Table 2 from a sweep folder, beside the paper's",
                        description="Build the paper's Table 2 (L_mu | L_sigma in the paper's "
                                    "units, coloured by Definition 1) from the metrics.json "
@@ -24,6 +25,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_table(args: argparse.Namespace) -> int:
+    """Run ``physherd table``; returns the exit code (bad input raises ConfigError)."""
     from ..io import atomic_write
     from ..table import compare, group_runs, load_runs, render
 
