@@ -33,4 +33,5 @@ def saturate(v: np.ndarray, v_max: float) -> np.ndarray:
     speed = np.sqrt(np.einsum("ij,ij->i", v, v))
     scale = np.ones_like(speed)
     np.divide(v_max, speed, out=scale, where=speed > v_max)
-    return v * scale[:, None]
+    clamped: np.ndarray = v * scale[:, None]
+    return clamped

@@ -104,14 +104,14 @@ class ImplicitController:
             acc = np.zeros(2) if reference_acceleration is None else reference_acceleration
             rhs += np.tile(self.F * reference_velocity + acc, p)
         self.h_ = h
-        if active is None or np.all(active):
-            active = slice(None)
-        elif not np.any(active):
-            return np.zeros_like(u)
-        else:
+        rows: slice | np.ndarray = slice(None)
+        if active is not None and not np.all(active):
+            if not np.any(active):
+                return np.zeros_like(u)
+            rows = active
             ju = ju[:, np.repeat(active, 2)]
         gram = ju @ ju.T
         gram[np.diag_indices_from(gram)] += self.damping
         udot = np.zeros_like(u)
-        udot[active] = (ju.T @ np.linalg.solve(gram, rhs)).reshape(-1, 2)
+        udot[rows] = (ju.T @ np.linalg.solve(gram, rhs)).reshape(-1, 2)
         return saturate(udot, self.v_max)

@@ -59,7 +59,8 @@ def _expanded_sq_dist(a: np.ndarray, b: np.ndarray, bb: np.ndarray) -> np.ndarra
     d = -2.0 * (a @ b.T)
     d += np.einsum("ij,ij->i", a, a)[:, None]
     d += bb[None, :]
-    return np.maximum(d, 0.0, out=d)
+    clipped: np.ndarray = np.maximum(d, 0.0, out=d)
+    return clipped
 
 
 def _plusplus(x: np.ndarray, k: int, rs: np.random.RandomState) -> np.ndarray:
@@ -95,7 +96,8 @@ def _nearest(x: np.ndarray, centres: np.ndarray) -> np.ndarray:
     """Nearest centre of each point by ``|c|^2 - 2 x.c`` (scikit-learn's Lloyd step)."""
     d = -2.0 * (x @ centres.T)
     d += np.einsum("ij,ij->i", centres, centres)[None, :]
-    return np.argmin(d, axis=1)
+    nearest: np.ndarray = np.argmin(d, axis=1)
+    return nearest
 
 
 def _relocate_empty(x: np.ndarray, old: np.ndarray, labels: np.ndarray, sums: np.ndarray,
@@ -127,7 +129,8 @@ def _lloyd(x: np.ndarray, centres: np.ndarray, tol: float,
     for _ in range(max_iter):
         labels = _nearest(x, centres)
         counts = np.bincount(labels, minlength=k).astype(float)
-        sums = np.column_stack([np.bincount(labels, x[:, 0], k), np.bincount(labels, x[:, 1], k)])
+        sums: np.ndarray = np.column_stack([np.bincount(labels, x[:, 0], k),
+                                            np.bincount(labels, x[:, 1], k)])
         _relocate_empty(x, centres, labels, sums, counts)
         full = counts > 0
         sums[full] *= (1.0 / counts[full])[:, None]
@@ -177,7 +180,8 @@ def lloyd_kmeans(pts: np.ndarray, k: int, n_init: int, seed: int) -> np.ndarray:
         if best is None or inertia < best[0]:
             best = (inertia, centres)
     assert best is not None
-    return best[1] + mean
+    result: np.ndarray = best[1] + mean
+    return result
 
 
 _LOCAL = threading.local()

@@ -155,7 +155,7 @@ class Registry(Generic[T]):
             module, _, attr = entry.partition(":")
             entry = getattr(importlib.import_module(module), attr)
             self._entries[name] = entry
-        return entry  # type: ignore[return-value]
+        return entry
 
     def loaded(self) -> Iterator[tuple[str, T]]:
         """(name, component) for the components already imported (lazy ones skipped)."""

@@ -96,4 +96,5 @@ def regroup_velocity(x: np.ndarray, u: np.ndarray, reference: np.ndarray,
     closing = (c + back * (rho + 0.5 * standoff)) - u
     direction = np.where((np.abs(angle) < CLOSE_IN_ANGLE)[:, None], closing, circling)
     norm = np.maximum(np.hypot(direction[:, 0], direction[:, 1]), 1e-12)
-    return direction * (v_max / norm)[:, None]
+    velocity: np.ndarray = direction * (v_max / norm)[:, None]
+    return velocity

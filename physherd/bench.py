@@ -152,7 +152,7 @@ class _Loop:
             sim.controller.clock = self.timer
         sim.reset()
         self.timed = TimedHerd(sim.world.herd)
-        sim.world.herd = self.timed  # the controller keeps the real herd
+        sim.world.herd = self.timed  # type: ignore[assignment]  # the controller keeps the real herd
         self.recorder = Recorder(total, scenario.herd.count, scenario.herders.count,
                                  sim.herd.model_ids, record_every, dtype)
         sim.observers.append(recording_observer(self.recorder))

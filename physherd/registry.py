@@ -40,7 +40,7 @@ from controllers.registry import Parameter, ParameterError, Registry, declared_p
 
 from .errors import ConfigError
 
-__all__ = ["Parameter", "Registry", "EVADER_MODELS", "MIXES", "WORLDS", "ROBOTS", "CONTROLLERS",
+__all__ = ["Parameter", "ParameterError", "Registry", "EVADER_MODELS", "MIXES", "WORLDS", "ROBOTS", "CONTROLLERS",
            "ASSIGNMENTS", "KMEANS", "register_evader_model", "register_world", "register_robot",
            "register_controller", "section_parameters", "herd_models", "lookup", "load_plugins",
            "PLUGINS_ENV"]

@@ -666,7 +666,7 @@ def _reject_unknown_keywords(cls: type) -> None:
     A section's declared component parameters may be given as keywords too
     (``HerdSpec(inverse_theta=600.0)``): they are passed on in ``options``.
     """
-    init = cls.__init__
+    init = cls.__init__  # type: ignore[misc]
     names = [f.name for f in fields(cls)]
     section = getattr(cls, "_section", "")
 
@@ -686,7 +686,7 @@ def _reject_unknown_keywords(cls: type) -> None:
         init(self, *args, **kwargs)
 
     __init__.__doc__ = init.__doc__
-    cls.__init__ = __init__  # type: ignore[method-assign]
+    cls.__init__ = __init__  # type: ignore[misc]
 
 
 for _cls in (Scenario, *_SECTIONS.values()):

@@ -33,7 +33,7 @@ def cmd_gains(args: argparse.Namespace) -> int:
 
     from ..scenario import ControllerSpec, _finite
 
-    ControllerSpec(F=args.gain_F, H=args.gain_H)  # validates: positive, finite
+    ControllerSpec(options={"F": args.gain_F, "H": args.gain_H})  # validates: positive, finite
     _finite("--dt", args.dt, positive=True)
     try:
         with np.errstate(all="ignore"), warnings.catch_warnings():
