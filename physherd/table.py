@@ -28,8 +28,8 @@ import numpy as np
 
 from .errors import ConfigError
 from .metrics import classify
-from .parsing import loads_json, read_regular_file
 from .paper import TABLE2
+from .parsing import loads_json, read_regular_file
 from .runner import METRICS_FILE
 from .registry import herd_models
 from .scenario import Scenario
@@ -86,17 +86,23 @@ class Cell:
         """Mean and spread (sample std) of L_sigma over the seeds [(10 m)^2]."""
         return self._stats(self.L_sigma)
 
+    def _colour(self, L_mu: float, L_sigma: float) -> str:
+        colour = classify(L_mu, L_sigma, self.red_L_mu, self.yellow_L_sigma)
+        if colour is None:  # load_runs leaves runs with undefined metrics out
+            raise ConfigError(f"cell {self.model} m={self.m} n={self.n} has an undefined metric")
+        return colour
+
     @property
     def colour(self) -> str:
         """Definition 1's colour of the mean metrics."""
-        return classify(self.mu[0], self.sigma[0], self.red_L_mu, self.yellow_L_sigma)
+        return self._colour(self.mu[0], self.sigma[0])
 
     @property
     def seed_colours(self) -> dict[str, int]:
         """How many seeds gave each colour."""
         out = {"green": 0, "yellow": 0, "red": 0}
         for a, b in zip(self.L_mu, self.L_sigma):
-            out[classify(a, b, self.red_L_mu, self.yellow_L_sigma)] += 1
+            out[self._colour(a, b)] += 1
         return out
 
     @property
@@ -213,7 +219,8 @@ def paper_warnings(runs: Iterable[dict[str, Any]]) -> list[str]:
         400 s, and runs that end before the reference's switch to its moving
         phase (their metrics hold only the static phase).
     """
-    durations, short = {}, 0
+    durations: dict[float, int] = {}
+    short = 0
     for r in runs:
         s = r["scenario"]
         durations[s["duration"]] = durations.get(s["duration"], 0) + 1

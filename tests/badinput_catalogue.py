@@ -25,10 +25,11 @@ import os
 import shlex
 import tempfile
 import zipfile
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from types import SimpleNamespace
-from typing import Any, Callable, Iterator
+from typing import Any
 from unittest import mock
 
 import numpy as np
@@ -36,8 +37,16 @@ import numpy as np
 from physherd.cli import main
 from physherd.errors import ConfigError
 from physherd.runner import run_to_folder
-from physherd.scenario import (ControllerSpec, HerderSpec, HerdSpec, MetricsSpec, PhysicsSpec,
-                               ReferenceSpec, Scenario, load_scenario)
+from physherd.scenario import (
+    ControllerSpec,
+    HerderSpec,
+    HerdSpec,
+    MetricsSpec,
+    PhysicsSpec,
+    ReferenceSpec,
+    Scenario,
+    load_scenario,
+)
 from physherd.simulation import Simulation
 
 __all__ = ["BadInput", "Derived", "CASES", "FAULTS", "run_case", "setup_files"]

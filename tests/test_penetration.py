@@ -67,7 +67,7 @@ def test_penetration_statistic_equals_the_overlap_of_the_positions_after_every_s
     m, p = res.metrics, s.physics
     radius = np.r_[np.full(300, p.evader_radius), np.full(6, p.herder_radius)]
     assert len(world.positions) == 1 + s.steps * p.substeps  # settled state + every sub-step
-    walls = list(zip(p.arena, p.arena[1:] + p.arena[:1]))
+    walls = list(zip(p.arena, p.arena[1:] + p.arena[:1], strict=True))
     worst, ratio, wall = -np.inf, np.inf, -np.inf
     for x in world.positions:
         o, r = _overlaps(x, radius)

@@ -16,8 +16,8 @@ from __future__ import annotations
 import argparse
 import sys
 import tempfile
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 ROOT = Path(__file__).resolve().parents[2]
 if str(ROOT) not in sys.path:  # the catalogue lives with the tests, not in the package
@@ -107,7 +107,7 @@ is not current.  Regenerate it after changing a message.
 | 1 | the watchdog stopped the run (non-finite value); partial results saved, `"complete": false` |
 | 2 | bad input (flag, scenario file, output folder, memory, saved run): nothing simulated; or a file that could not be written (full disk, standard output on `/dev/full`), named in the message |
 | 130 | interrupted by SIGINT (Ctrl-C); `run`: partial results saved, `"complete": false` |
-| 141 | standard output closed early (`physherd sweep ... \| head -2`): the command stopped unfinished (SIGPIPE's code) |
+| 141 | standard output closed early (`physherd sweep ... \\| head -2`): the command stopped unfinished (SIGPIPE's code) |
 | 143 | stopped by SIGTERM; `run`: partial results saved, `"complete": false` |
 
 ## Every bad input tried

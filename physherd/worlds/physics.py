@@ -187,7 +187,7 @@ class PhysicsWorld(World):
         segments = list(p.walls)
         if p.arena:
             ring = list(p.arena)
-            segments += list(zip(ring, ring[1:] + ring[:1]))
+            segments += list(zip(ring, ring[1:] + ring[:1], strict=True))
         for a, b2 in segments:
             w = pymunk.Segment(self.space.static_body, a, b2, p.wall_thickness)
             w.friction, w.elasticity, w.collision_type = p.wall_friction, 0.0, WALL
@@ -209,7 +209,8 @@ class PhysicsWorld(World):
         row_of = {int(i): r for r, i in enumerate(order)}
         rows = np.array([row_of[int(i)] for i in ids])
         self._all_rows = rows
-        self._ev_rows, self._hd_rows = rows[:m], rows[m:]
+        self._ev_rows: np.ndarray | slice = rows[:m]
+        self._hd_rows: np.ndarray | slice = rows[m:]
         if np.array_equal(rows, np.arange(m + n)):  # the usual order: slices, no gathers
             self._ev_rows, self._hd_rows = slice(0, m), slice(m, m + n)
         self._R = len(order)
