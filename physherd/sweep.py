@@ -15,7 +15,6 @@ sweep again skips the done runs and runs only what is missing.
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import shutil
@@ -28,6 +27,7 @@ from pathlib import Path
 from typing import Any, Iterable, Sequence
 
 from .errors import ConfigError
+from .parsing import loads_json, read_regular_file
 from .runner import METRICS_FILE
 from .scenario import Scenario
 
@@ -209,10 +209,14 @@ def expand_grid(base: Scenario, out: str | Path, *, models: Sequence[str],
 
 
 def read_metrics(folder: str | Path) -> dict[str, Any] | None:
-    """The run's ``metrics.json`` if it is complete, else None."""
+    """The run's ``metrics.json`` if it is complete, else None (also if it is damaged or hostile:
+    not a regular file, larger than 1 MiB, not JSON, nested too deep)."""
+    path = Path(folder) / METRICS_FILE
+    if not path.exists():
+        return None
     try:
-        data = json.loads((Path(folder) / METRICS_FILE).read_text())
-    except (OSError, ValueError):
+        data = loads_json(read_regular_file(path, "metrics file"), str(path))
+    except ConfigError:
         return None
     if not isinstance(data, dict) or data.get("complete") is not True or "L_mu" not in data:
         return None

@@ -662,6 +662,10 @@ CASES: tuple[BadInput, ...] = (
          _metrics("another run's (seed 7)", lambda: _foreign(scenario={"seed": 7}))),
     _run("render . --video v.mp4 --speed 1e-300", "the video would have 1e+301 frames (--speed 1e-300, --fps 25, 0.4 s)", _GOOD,
          absent=("*.mp4", ".*.mp4")),
+    _run(f"sweep {_TINY} --models inverse --herders 4 --out .",
+         "", ("inverse_m5_n4_seed0_kinematic/metrics.json",
+              Derived("nested 100,000 deep", lambda p: p.write_text(_DEEP))),
+         code=1, absent=(".*.tmp-*",)),
     # -- physherd table on odd folders
     _run("table .", "no complete runs (metrics.json) under . (1 left out; first: "
          "metrics.json: no scenario)", _metrics("a run without its scenario",
