@@ -104,7 +104,7 @@ def test_herder_pixel_has_herder_colour(saved_run, tmp_path, camera):
     assert 0 < share < 0.01
     # and it survives mp4v encoding, within compression error
     video = tmp_path / "h.mp4"
-    out = VideoFile(video, settings.fps, settings.size)
+    out = VideoFile(video, settings.fps, settings.size, codec="mp4v")
     for frame in sink.frames:
         out.write(frame)
     out.close()
@@ -286,7 +286,7 @@ def test_video_failing_mid_run_keeps_the_results(tmp_path, capsys, monkeypatch):
 
     monkeypatch.setattr(video_mod._CvWriter, "write", failing)
     out, v = tmp_path / "r", tmp_path / "v.mp4"
-    assert main(["run", *SMALL, "--out", str(out), "--video", str(v)]) == 2
+    assert main(["run", *SMALL, "--out", str(out), "--video", str(v), "--codec", "mp4v"]) == 2
     err = capsys.readouterr().err
     assert "No space left on device" in err and "results are saved" in err
     assert (out / "metrics.json").is_file() and (out / "trajectory.npz").is_file()

@@ -27,8 +27,9 @@ def add_video_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--camera", choices=("follow", "fit"), default="follow",
                    help="follow: follow and zoom on the herd and its herders (default); "
                         "fit: one fixed view of the whole scene")
-    g.add_argument("--codec", choices=("mp4v", "h264"), default="mp4v",
-                   help="mp4v (OpenCV, default) or h264 (plays in browsers; needs PyAV)")
+    g.add_argument("--codec", choices=("h264", "mp4v"), default="h264",
+                   help="h264 (default: plays in web browsers; PyAV's libx264) or mp4v "
+                        "(OpenCV's MPEG-4 Part 2: faster, but browsers refuse it)")
 
 
 def check_video_flags(args: argparse.Namespace) -> None:

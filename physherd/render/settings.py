@@ -19,7 +19,7 @@ __all__ = ["VideoSettings", "CAMERAS", "CODECS", "VIDEO_SUFFIXES", "parse_size",
            "check_video_path", "TIME_SLACK"]
 
 CAMERAS = ("fit", "follow")
-CODECS = ("mp4v", "h264")
+CODECS = ("h264", "mp4v")
 VIDEO_SUFFIXES = (".mp4",)
 
 
@@ -67,9 +67,10 @@ class VideoSettings:
         ``"follow"`` (default): the view follows and zooms on the herd and its
         herders; ``"fit"``: one fixed view of the whole scene (the herders'
         circle, the initial herd and the reference's path).
-    codec : {"mp4v", "h264"}
-        ``"mp4v"`` (MPEG-4 Part 2, OpenCV, always available) or ``"h264"``
-        (plays in web browsers; needs PyAV, ``pip install "physherd[h264]"``).
+    codec : {"h264", "mp4v"}
+        ``"h264"`` (default: libx264 through PyAV, plays in web browsers) or
+        ``"mp4v"`` (MPEG-4 Part 2 through OpenCV: faster to encode, but
+        browsers refuse it; VLC and ffplay play it).
     """
 
     speed: float = 10.0
@@ -77,7 +78,7 @@ class VideoSettings:
     size: tuple[int, int] = (1280, 720)
     trail: float = 10.0
     camera: str = "follow"
-    codec: str = "mp4v"
+    codec: str = "h264"
 
     def __post_init__(self) -> None:
         for name in ("speed", "fps"):

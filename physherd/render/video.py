@@ -1,4 +1,7 @@
-"""Writing frames to an MP4 file: OpenCV's 'mp4v', or H.264 through PyAV.
+"""Writing frames to an MP4 file: H.264 through PyAV (the default), or OpenCV's 'mp4v'.
+
+H.264 (libx264, yuv420p, ``faststart``) is what web browsers play; PyAV's
+wheels carry libx264, while OpenCV's wheels cannot open an H.264 writer.
 
 Both writers encode into a hidden temporary file beside the destination and
 rename it into place on :meth:`~VideoFile.close`, so a video path holds a
@@ -80,8 +83,8 @@ def require_codec(codec: str) -> Any:
     try:
         import av
     except ImportError:
-        raise ConfigError("--codec h264 needs PyAV: pip install 'physherd[h264]' "
-                          "(or pip install av); --codec mp4v needs nothing more") from None
+        raise ConfigError("--codec h264 (the default) needs PyAV, a dependency of physherd: "
+                          "pip install av (or use --codec mp4v)") from None
     return av
 
 
@@ -97,7 +100,7 @@ class _AvWriter:
         self.stream = self.container.add_stream("libx264", rate=rate)
         self.stream.width, self.stream.height = size
         self.stream.pix_fmt = "yuv420p"
-        self.stream.options = {"crf": str(crf), "preset": "medium"}
+        self.stream.options = {"crf": str(crf), "preset": "faster"}
 
     def write(self, frame: np.ndarray) -> None:
         vf = self.av.VideoFrame.from_ndarray(frame, format="bgr24")
@@ -171,8 +174,8 @@ class VideoFile:
         Frames per second.
     size : (int, int)
         Frame width and height [pixels].
-    codec : {"mp4v", "h264"}
-        Encoder: OpenCV's MPEG-4 Part 2, or libx264 through PyAV.
+    codec : {"h264", "mp4v"}
+        Encoder: libx264 through PyAV (plays in browsers), or OpenCV's MPEG-4 Part 2.
     crf : int
         H.264 quality (lower is better and bigger; 23 is x264's default).
 
@@ -183,7 +186,7 @@ class VideoFile:
     """
 
     def __init__(self, path: str | Path, fps: float, size: tuple[int, int],
-                 codec: str = "mp4v", crf: int = 23) -> None:
+                 codec: str = "h264", crf: int = 23) -> None:
         self.path = check_video_path(path)
         self.frames = 0
         if self.path.is_dir():
