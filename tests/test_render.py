@@ -12,6 +12,7 @@ from physherd.render import (FrameList, LiveVideo, VideoFile, VideoRenderer, Vid
                              frame_count,
                              load_run, render_run, scenario_evader_models)
 from physherd.render import style
+from physherd.render.frame import inner_box
 from physherd.render.instant import Instant
 from physherd.runner import run_to_folder
 from physherd.scenario import Scenario
@@ -92,9 +93,11 @@ def test_herder_pixel_has_herder_colour(saved_run, tmp_path, camera):
     herder = np.array(style.bgr(style.HERDER), dtype=np.uint8)
     x0, y0, vw, vh = renderer.drawer.viewport
     checked = 0
-    for frame, (cam, inst) in zip(sink.frames[::5], cams[::5]):
+    # herders whose symbol fits whole in the view (the others are edge markers)
+    lo, hi = inner_box(renderer.drawer.viewport, renderer.drawer.r_herder + 8 * renderer.drawer.ui)
+    for frame, (cam, inst) in zip(sink.frames[::2], cams[::2]):
         px = np.rint(cam.to_pixel(inst.herders)).astype(int)
-        inside = (px[:, 0] > 12) & (px[:, 0] < vw - 12) & (px[:, 1] > 12) & (px[:, 1] < vh - 12)
+        inside = np.all((px > lo + 1) & (px < hi - 1), axis=1)
         for x, y in px[inside]:
             assert np.array_equal(frame[y, x], herder), (inst.t, x, y, frame[y, x])
             checked += 1

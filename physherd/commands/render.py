@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from ..errors import ConfigError
 
@@ -64,17 +64,49 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="write the four panels of the dynamic assignment at --time")
     p.add_argument("--time", type=float, default=0.0, metavar="T",
                    help="instant of --assignment-figure in seconds (default 0)")
+    p.add_argument("--stills", metavar="PREFIX",
+                   help="write video frames as PNGs PREFIX_010.png, ... at the --at fractions "
+                        "(drawn with the video flags, nothing encoded)")
+    p.add_argument("--at", default="0.1,0.5,0.9", metavar="LIST",
+                   help="fractions of the run for --stills (default 0.1,0.5,0.9)")
     add_video_arguments(p)
     p.set_defaults(func=cmd_render)
+
+
+def _fractions(text: str) -> list[float]:
+    try:
+        return [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise ConfigError(f"--at takes comma-separated fractions, e.g. 0.1,0.5,0.9; "
+                          f"got {text!r}") from None
+
+
+def _write_stills(run: Any, settings: "VideoSettings", fractions: list[float],
+                  prefix: str) -> None:
+    import cv2
+
+    from ..io import atomic_write
+    from ..render.renderer import render_stills
+
+    for f, (t, img) in zip(fractions, render_stills(run, settings, fractions)):
+        path = f"{prefix}_{int(round(100 * f)):03d}.png"
+        ok, data = cv2.imencode(".png", img)
+        if not ok:  # pragma: no cover - OpenCV always encodes PNG
+            raise ConfigError(f"cannot encode {path}")
+        atomic_write(path, lambda fh, data=data: fh.write(data.tobytes()))
+        print(f"wrote {path} (t = {t:g} s, {100 * f:g}% of the run)")
 
 
 def cmd_render(args: argparse.Namespace) -> int:
     from ..render.instant import load_run
 
-    if not (args.video or args.figure or args.assignment_figure):
-        raise ConfigError("nothing to render: give --video, --figure and/or --assignment-figure")
-    check_video_flags(args)
-    settings = video_settings_from_args(args) if args.video else None
+    if not (args.video or args.figure or args.assignment_figure or args.stills):
+        raise ConfigError("nothing to render: give --video, --figure, --assignment-figure "
+                          "and/or --stills")
+    if not args.stills:
+        check_video_flags(args)
+    settings = video_settings_from_args(args) if args.video or args.stills else None
+    fractions = _fractions(args.at)
     for flag, path in (("--figure", args.figure), ("--assignment-figure", args.assignment_figure)):
         if path and not str(path).lower().endswith(".png"):
             raise ConfigError(f"{flag} path {path} must end in .png")
@@ -96,6 +128,8 @@ def cmd_render(args: argparse.Namespace) -> int:
 
         t = assignment_figure(run, args.assignment_figure, args.time)
         print(f"wrote {args.assignment_figure} (t = {t:g} s)")
+    if args.stills:
+        _write_stills(run, settings, fractions, args.stills)
     if not run.complete:
         print(f"physherd render: note: the run in {args.dir} is incomplete", file=sys.stderr)
     return 0

@@ -4,8 +4,8 @@ A :class:`Camera` maps metres to pixels with the y axis pointing up, uniform
 scale, centred in a viewport.  :func:`fit_camera` frames a box of the world;
 :func:`scene_bounds` is the box a whole run needs, predicted from its scenario
 alone (so a video rendered during the run and one rendered afterwards use the
-same view); :class:`FollowCamera` re-frames the herd and its herders at each
-frame, smoothly.
+same view, walls and arena included); :class:`FollowCamera` keeps the herd
+readable at each frame, smoothly, with its herders in view when they fit.
 """
 
 from __future__ import annotations
@@ -17,7 +17,8 @@ import numpy as np
 from ..reference import PaperReference
 from ..scenario import Scenario
 
-__all__ = ["Camera", "fit_camera", "scene_bounds", "FollowCamera", "SUBPIXEL_BITS"]
+__all__ = ["Camera", "fit_camera", "wall_lines", "scene_bounds", "herd_box", "FollowCamera",
+           "SUBPIXEL_BITS"]
 
 #: Fractional bits of the fixed-point pixel coordinates passed to OpenCV.
 SUBPIXEL_BITS = 4
@@ -85,8 +86,27 @@ def fit_camera(lo: np.ndarray, hi: np.ndarray, viewport: tuple[int, int, int, in
     return Camera((float(c[0]), float(c[1])), float(scale), viewport)
 
 
+def wall_lines(scenario: Scenario) -> list[np.ndarray]:
+    """The physics world's static walls as polylines [m]: each wall segment, and the arena closed.
+
+    Empty for the kinematic world, which has no walls.
+
+    Returns
+    -------
+    list of ndarray, shape (k, 2)
+    """
+    if scenario.backend != "physics":
+        return []
+    p = scenario.physics
+    lines = [np.asarray(seg, dtype=float) for seg in p.walls]
+    if p.arena:
+        arena = np.asarray(p.arena, dtype=float)
+        lines.append(np.vstack([arena, arena[:1]]))
+    return lines
+
+
 def scene_bounds(scenario: Scenario, samples: int = 400) -> tuple[np.ndarray, np.ndarray]:
-    """The box holding a run's herders' circle, initial herd (3 sigma) and reference path.
+    """The box holding a run's herders' circle, initial herd (3 sigma), reference path and walls.
 
     Computed from the scenario alone, so it is known before the run starts.
 
@@ -101,50 +121,92 @@ def scene_bounds(scenario: Scenario, samples: int = 400) -> tuple[np.ndarray, np
     pts = np.vstack([
         np.asarray(r.center) - r.radius, np.asarray(r.center) + r.radius,
         np.asarray(h.mean) - 3.0 * h.std, np.asarray(h.mean) + 3.0 * h.std,
-        path,
+        path, *wall_lines(scenario),
     ])
     return pts.min(axis=0), pts.max(axis=0)
 
 
-class FollowCamera:
-    """A view that follows the herd and its herders, smoothed from frame to frame.
+def herd_box(evaders: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The box around the central 90 % of the evaders per axis (escaped ones left out) [m]."""
+    return np.percentile(evaders, 5.0, axis=0), np.percentile(evaders, 95.0, axis=0)
 
-    Each frame it aims at the box around the herders and the central 90 % of
-    the evaders (escaped evaders do not drag the view away), at least
-    ``min_span`` wide, and moves a fraction ``smoothing`` of the way there.
+
+class FollowCamera:
+    """A view that keeps the herd readable: zoomed on it, with the herders in view when they fit.
+
+    The herd is the box around the central 90 % of the evaders
+    (:func:`herd_box`).  Each frame aims at the box around the herd, the
+    herders and x*, unless that would draw the herd smaller than
+    ``herd_pixels`` across: then the view zooms in until the herd is
+    ``herd_pixels`` across (or fills the view, if it is that spread out) and
+    the herders left outside are drawn as edge markers by the frame.  The
+    view moves a fraction ``smoothing`` of the way to its aim at each
+    frame, then is clamped so that the herd box stays whole in view and at
+    least ``herd_pixels`` across, whenever its spread allows.
 
     Parameters
     ----------
     viewport : (int, int, int, int)
         ``(x0, y0, width, height)`` [pixels].
     min_span : float
-        Smallest width and height of the view [m].
+        Smallest height of the view [m] (the closest zoom).
     smoothing : float
         In (0, 1]: 1 jumps to each frame's target.
+    herd_pixels : float
+        Smallest size of the herd box's longer side [pixels].
+    margin : float
+        Free border around what is framed, as a fraction of the viewport.
     """
 
-    def __init__(self, viewport: tuple[int, int, int, int], min_span: float = 40.0,
-                 smoothing: float = 0.15) -> None:
+    def __init__(self, viewport: tuple[int, int, int, int], min_span: float = 12.0,
+                 smoothing: float = 0.15, herd_pixels: float = 160.0,
+                 margin: float = 0.08) -> None:
         self.viewport = viewport
         self.min_span = min_span
         self.smoothing = smoothing
+        self.herd_pixels = herd_pixels
+        self.margin = margin
         self.camera: Camera | None = None
 
-    def update(self, evaders: np.ndarray, herders: np.ndarray) -> Camera:
+    def _limits(self, lo_h: np.ndarray, hi_h: np.ndarray) -> tuple[float, float]:
+        """Smallest and largest scale [px/m] that keep the herd box whole and readable."""
+        _, _, w, h = self.viewport
+        whole = fit_camera(lo_h, hi_h, self.viewport, self.margin).scale
+        closest = min(w, h) / self.min_span
+        readable = self.herd_pixels / max(float(np.max(hi_h - lo_h)), 1e-6)
+        largest = min(whole, closest)
+        return min(readable, largest), largest
+
+    def _centre_range(self, lo_h: np.ndarray, hi_h: np.ndarray,
+                      scale: float) -> tuple[np.ndarray, np.ndarray]:
+        """The view centres [m] that keep the herd box in view at ``scale``."""
+        _, _, w, h = self.viewport
+        half = 0.5 * (1.0 - 2.0 * self.margin) * np.array([w, h]) / scale
+        lo_c, hi_c = hi_h - half, lo_h + half
+        mid = 0.5 * (lo_h + hi_h)
+        bad = lo_c > hi_c
+        lo_c[bad] = hi_c[bad] = mid[bad]
+        return lo_c, hi_c
+
+    def update(self, evaders: np.ndarray, herders: np.ndarray,
+               reference: np.ndarray | None = None) -> Camera:
         """The camera for the next frame, given the positions it shows."""
-        lo = np.percentile(evaders, 5.0, axis=0)
-        hi = np.percentile(evaders, 95.0, axis=0)
-        lo = np.minimum(lo, herders.min(axis=0))
-        hi = np.maximum(hi, herders.max(axis=0))
-        c = 0.5 * (lo + hi)
-        half = 0.5 * np.maximum(hi - lo, self.min_span)
-        target = fit_camera(c - half, c + half, self.viewport, margin=0.08)
-        if self.camera is None:
-            self.camera = target
-        else:
-            a = self.smoothing
-            old = self.camera
-            center = (1 - a) * np.asarray(old.center) + a * np.asarray(target.center)
-            scale = float(np.exp((1 - a) * np.log(old.scale) + a * np.log(target.scale)))
-            self.camera = Camera((float(center[0]), float(center[1])), scale, self.viewport)
+        lo_h, hi_h = herd_box(evaders)
+        pts = [lo_h[None], hi_h[None], herders]
+        if reference is not None:
+            pts.append(np.asarray(reference, dtype=float)[None])
+        allp = np.vstack(pts)
+        full = fit_camera(allp.min(axis=0), allp.max(axis=0), self.viewport, self.margin)
+        smallest, largest = self._limits(lo_h, hi_h)
+        scale = float(np.clip(full.scale, smallest, largest))
+        lo_c, hi_c = self._centre_range(lo_h, hi_h, scale)
+        centre = np.clip(np.asarray(full.center), lo_c, hi_c)
+        if self.camera is not None:
+            a, old = self.smoothing, self.camera
+            centre = (1 - a) * np.asarray(old.center) + a * centre
+            scale = float(np.exp((1 - a) * np.log(old.scale) + a * np.log(scale)))
+            scale = float(np.clip(scale, smallest, largest))
+            lo_c, hi_c = self._centre_range(lo_h, hi_h, scale)
+            centre = np.clip(centre, lo_c, hi_c)
+        self.camera = Camera((float(centre[0]), float(centre[1])), scale, self.viewport)
         return self.camera

@@ -2,13 +2,20 @@
 
 * :func:`trajectory_figure`: the paper's Figs. 2-3, the whole trajectories
   with initial and final positions and the reference, split at the switch to
-  the moving reference (``t in [0, 160) s`` and ``[160, 400] s``); the first
-  panel also shows the dynamic assignment of the first instant (clusters in
-  colour, squares for the controlled evaders, stars for the other hull
-  vertices).
+  the moving reference (``0 <= t < 160 s`` and ``160 <= t <= 400 s``); the
+  first panel also shows the dynamic assignment of the first instant (clusters
+  in colour, squares for the controlled evaders, stars for the other hull
+  vertices); a last, smaller panel shows the final herd, centred on it.
 * :func:`assignment_figure`: the four panels of the paper's Fig. 1 at one
   instant: (a) configuration, (b) convex hull (Eq. 11), (c) KMeans clusters
-  of the hull vertices (Eq. 12), (d) the controlled evaders (Eq. 13).
+  of the hull vertices (Eq. 12), (d) the controlled evaders (Eq. 13); (a)
+  shows the whole scene, (b)-(d) are centred on the herd.
+
+Every figure uses the same symbols (:data:`MARKS`), draws the physics world's
+walls and arena, and has a legend naming every symbol it shows.  Markers are
+drawn in an order that hides nothing important: the evaders of the models
+interleaved (in evader order, so neither model covers the other), then the
+assignment marks, the herders, and x* on top, white-edged.
 """
 
 from __future__ import annotations
@@ -20,11 +27,22 @@ import numpy as np
 
 from ..errors import ConfigError
 from . import style
+from .camera import herd_box, wall_lines
 from .instant import Instant, SavedRun
 
-__all__ = ["trajectory_figure", "assignment_figure"]
+__all__ = ["trajectory_figure", "assignment_figure", "MARKS"]
 
-_FINAL = ((20, 20, 20), (140, 70, 20))   # final positions: black (Inverse), brown (Exponential)
+#: matplotlib ``plot`` keyword arguments of each symbol, shared by all figures.
+MARKS: dict[str, dict[str, Any]] = {
+    "herder": dict(marker="^", ms=8, color=style.rgb01(style.HERDER), mec="k", mew=0.6, ls="none",
+                   zorder=7),
+    "herder_start": dict(marker="^", ms=8, mfc="none", mec=style.rgb01(style.HERDER), mew=1.3,
+                         ls="none", zorder=7),
+    "reference": dict(marker="P", ms=11, color="k", mec="w", mew=1.2, ls="none", zorder=9),
+    "controlled": dict(marker="s", ms=9, mfc="none", mew=1.8, ls="none", zorder=6),
+    "vertex": dict(marker="*", ms=10, mec="k", mew=0.3, ls="none", zorder=6),
+    "centre": dict(marker="X", ms=10, mec="k", mew=0.5, ls="none", zorder=4.5, alpha=0.75),
+}
 
 
 def _figure(width: float, height: float) -> Any:
@@ -45,17 +63,18 @@ def _save(fig: Any, path: str | Path) -> Path:
 
 
 def _title(run: SavedRun) -> str:
+    """Two lines: the run, then its metrics (so that it fits a one-panel figure)."""
     s = run.scenario
     text = (f"{s.herd.count} {s.herd.model} evaders, {s.herders.count} herders, "
             f"seed {s.seed}, {s.backend} world")
     m = run.metrics
     # metrics.json writes an undefined metric (a run stopped before its window) as null
     if m and all(m.get(k) is not None for k in ("L_mu", "L_sigma", "L_mu_paper", "L_sigma_paper")):
-        text += (f"  -  L_mu = {m['L_mu']:.3g} m, L_sigma = {m['L_sigma']:.3g} m$^2$ "
-                 f"({m['L_mu_paper']:.3g}, {m['L_sigma_paper']:.3g} in the paper's units), "
+        text += (f"\nL_mu = {m['L_mu']:.3g} m, L_sigma = {m['L_sigma']:.3g} m$^2$ "
+                 f"({m['L_mu_paper']:.3g}, {m['L_sigma_paper']:.3g} in the paper's units): "
                  f"{m['success']}")
     if m and m.get("complete") is False:
-        text += "  -  incomplete run"
+        text += "\nincomplete run"
     return text
 
 
@@ -65,19 +84,86 @@ def _metre_axes(ax: Any) -> None:
     ax.set_ylabel("y [m]")
 
 
-def _assignment_marks(ax: Any, inst: Instant, size: float = 1.0) -> None:
+def _walls(ax: Any, run: SavedRun) -> None:
+    """The walls and the arena, without changing the axes' limits."""
+    from matplotlib.collections import LineCollection
+
+    lines = wall_lines(run.scenario)
+    if lines:
+        ax.add_collection(LineCollection(lines, colors=[style.rgb01(style.WALL)], linewidths=2.5,
+                                         capstyle="round", zorder=2), autolim=False)
+
+
+def _wall_handle(run: SavedRun) -> list[Any]:
+    """The legend entry of the walls, if the run has any."""
+    from matplotlib.lines import Line2D
+
+    if not wall_lines(run.scenario):
+        return []
+    return [Line2D([], [], color=style.rgb01(style.WALL), lw=2.5, label="wall")]
+
+
+def _evaders(ax: Any, x: np.ndarray, models: np.ndarray, final: bool, s: float = 12) -> None:
+    """Evaders in one scatter, in evader order: the models are interleaved, none covers the other."""
+    if final:
+        ax.scatter(x[:, 0], x[:, 1], s=s, c=[style.rgb01(style.final_colour(m)) for m in models],
+                   linewidths=0, zorder=4)
+    else:
+        ax.scatter(x[:, 0], x[:, 1], s=s, facecolors="none",
+                   edgecolors=[style.rgb01(style.model_colour(m)) for m in models],
+                   linewidths=0.9, zorder=3)
+
+
+def _assignment_marks(ax: Any, inst: Instant) -> None:
     """Clusters in colour: squares for the controlled evaders, stars for the other hull vertices."""
     controlled = set(inst.controlled.tolist())
     for j, label in zip(inst.hull.tolist(), inst.labels.tolist()):
         c = style.rgb01(style.cluster_colour(label))
         x, y = inst.evaders[j]
         if j in controlled:
-            ax.plot(x, y, "s", ms=9 * size, mfc="none", mec=c, mew=1.8, zorder=5)
+            ax.plot(x, y, mec=c, **MARKS["controlled"])
         else:
-            ax.plot(x, y, "*", ms=9 * size, color=c, zorder=5)
+            ax.plot(x, y, mfc=c, **MARKS["vertex"])
 
 
-def _panel(ax: Any, run: SavedRun, k0: int, k1: int, show_assignment: bool) -> None:
+def _proxy(kind: str, label: str, **kw: Any) -> Any:
+    from matplotlib.lines import Line2D
+
+    return Line2D([], [], label=label, **{**MARKS[kind], **kw})
+
+
+def _dot(label: str, colour: Any, hollow: bool = False) -> Any:
+    from matplotlib.lines import Line2D
+
+    if hollow:
+        return Line2D([], [], marker="o", ms=5, mfc="none", mec=colour, ls="none", label=label)
+    return Line2D([], [], marker="o", ms=5, color=colour, ls="none", label=label)
+
+
+def _model_handles(models: np.ndarray, final: bool) -> list[Any]:
+    out = []
+    for m in sorted(set(models.tolist())):
+        name = style.model_label(m)
+        out.append(_dot(f"{name}: initial", style.rgb01(style.model_colour(m)), hollow=True))
+        if final:
+            out.append(_dot(f"{name}: final", style.rgb01(style.final_colour(m))))
+    return out
+
+
+def _assignment_handles(controlled: bool = True, vertex: bool = True,
+                        centre: bool = False) -> list[Any]:
+    grey = (0.45, 0.45, 0.45)
+    out = []
+    if controlled:
+        out.append(_proxy("controlled", "controlled evader (Eq. 13)", mec=grey))
+    if vertex:
+        out.append(_proxy("vertex", "other hull vertex", mfc=grey))
+    if centre:
+        out.append(_proxy("centre", "KMeans centre (Eq. 12)", color=grey))
+    return out
+
+
+def _panel(ax: Any, run: SavedRun, k0: int, k1: int, show_assignment: bool, title: str) -> None:
     from matplotlib.collections import LineCollection
 
     a = run.arrays
@@ -87,30 +173,43 @@ def _panel(ax: Any, run: SavedRun, k0: int, k1: int, show_assignment: bool) -> N
     he = np.asarray(a["herders"][idx], dtype=float)
     ref = np.asarray(a["reference"][idx], dtype=float)
     models = run.evader_models
-    trail_col = [style.rgb01(style.MODEL_COLOURS[m]) + (0.35,) for m in models]
+    trail_col = [style.rgb01(style.model_colour(m)) + (0.3,) for m in models]
     ax.add_collection(LineCollection(np.swapaxes(ev, 0, 1), colors=trail_col, linewidths=0.6))
     ax.add_collection(LineCollection(np.swapaxes(he, 0, 1), colors=[style.rgb01(style.HERDER)],
                                      linewidths=1.2))
-    for m in sorted(set(models.tolist())):
-        sel = models == m
-        name = style.MODEL_NAMES[m]
-        ax.scatter(ev[0, sel, 0], ev[0, sel, 1], s=14, facecolors="none",
-                   edgecolors=[style.rgb01(style.MODEL_COLOURS[m])], linewidths=0.9,
-                   label=f"{name}: initial", zorder=3)
-        ax.scatter(ev[-1, sel, 0], ev[-1, sel, 1], s=10, c=[style.rgb01(_FINAL[m])],
-                   label=f"{name}: final", zorder=4)
-    h = style.rgb01(style.HERDER)
-    ax.plot(he[0, :, 0], he[0, :, 1], "^", ms=7, mfc="none", mec=h, mew=1.3,
-            label="herders: initial")
-    ax.plot(he[-1, :, 0], he[-1, :, 1], "^", ms=7, color=h, label="herders: final")
-    ax.plot(ref[:, 0], ref[:, 1], "--", color="k", lw=1.2, label="reference x*")
-    ax.plot(ref[-1, 0], ref[-1, 1], "P", color="k", ms=8, zorder=6)
+    _evaders(ax, ev[0], models, final=False, s=14)
+    _evaders(ax, ev[-1], models, final=True, s=9)
+    ax.plot(he[0, :, 0], he[0, :, 1], **MARKS["herder_start"])
+    ax.plot(he[-1, :, 0], he[-1, :, 1], **MARKS["herder"])
+    ax.plot(ref[:, 0], ref[:, 1], "--", color="k", lw=1.2, zorder=5)
+    ax.plot(ref[-1, 0], ref[-1, 1], **MARKS["reference"])
     if show_assignment:
         _assignment_marks(ax, run.instant(k0))
-    ax.set_title(f"t in [{run.t[k0]:g}, {run.t[k1]:g}] s", fontsize=10)
+    ax.set_title(title, fontsize=10)
     ax.set_aspect("equal", adjustable="datalim")
     ax.autoscale_view()
+    _walls(ax, run)
     _metre_axes(ax)
+
+
+def _final_zoom(ax: Any, zoom: Any, run: SavedRun, k: int) -> None:
+    """Panel ``zoom``: the final herd, centred on it, marked on ``ax`` by a grey box."""
+    inst = run.instant(k)
+    lo, hi = herd_box(inst.evaders)
+    c = 0.5 * (lo + hi)
+    half = 0.75 * float(np.max(hi - lo)) + 1.0
+    _evaders(zoom, inst.evaders, run.evader_models, final=True, s=12)
+    zoom.plot(inst.herders[:, 0], inst.herders[:, 1], **MARKS["herder"])
+    zoom.plot(*inst.reference, **MARKS["reference"])
+    zoom.set_xlim(c[0] - half, c[0] + half)
+    zoom.set_ylim(c[1] - half, c[1] + half)
+    zoom.set_aspect("equal", adjustable="box")
+    _walls(zoom, run)
+    _metre_axes(zoom)
+    zoom.locator_params(nbins=5)
+    zoom.set_title(f"final herd (grey box), t = {inst.t:g} s", fontsize=10)
+    ax.indicate_inset((c[0] - half, c[1] - half, 2 * half, 2 * half), edgecolor="0.45",
+                      alpha=0.9, zorder=8)
 
 
 def trajectory_figure(run: SavedRun, path: str | Path) -> Path:
@@ -131,23 +230,84 @@ def trajectory_figure(run: SavedRun, path: str | Path) -> Path:
     t = run.t
     ts = run.scenario.reference.switch_time
     split = 0 < ts < t[-1]
-    fig = _figure(12.0 if split else 6.5, 5.6)
+    fig = _figure(15.0 if split else 10.0, 6.2)
+    end = f"{t[-1]:.4g}"
     if split:
         ks = int(np.searchsorted(t, ts))
-        axes = fig.subplots(1, 2)
-        _panel(axes[0], run, 0, max(ks - 1, 0), True)
-        _panel(axes[1], run, ks, len(t) - 1, False)
+        *axes, zoom = fig.subplots(1, 3, width_ratios=[1.0, 1.0, 0.6])
+        _panel(axes[0], run, 0, max(ks - 1, 0), True, f"0 ≤ t < {ts:g} s: fixed x*")
+        _panel(axes[1], run, ks, len(t) - 1, False, f"{ts:g} ≤ t ≤ {end} s: moving x*")
     else:
-        axes = [fig.subplots(1, 1)]
-        _panel(axes[0], run, 0, len(t) - 1, True)
-    handles, labels = axes[0].get_legend_handles_labels()
-    axes[-1].legend(handles, labels, loc="best", fontsize=7, framealpha=0.85)
+        *axes, zoom = fig.subplots(1, 2, width_ratios=[1.0, 0.6])
+        _panel(axes[0], run, 0, len(t) - 1, True, f"0 ≤ t ≤ {end} s")
+    _final_zoom(axes[-1], zoom, run, len(t) - 1)
+    from matplotlib.lines import Line2D
+
+    handles = _model_handles(run.evader_models, final=True) + [
+        _proxy("herder_start", "herders: initial"), _proxy("herder", "herders: final"),
+        Line2D([], [], ls="--", color="k", label="reference x* path"),
+        _proxy("reference", "x* at the panel's end"),
+        *_assignment_handles(), *_wall_handle(run)]
+    fig.legend(handles=handles, loc="outside lower center", ncol=7 if split else 5,
+               fontsize=7.5, frameon=False)
     fig.suptitle(_title(run), fontsize=9)
     return _save(fig, path)
 
 
+def _herd_view(x: np.ndarray, reference: np.ndarray) -> tuple[np.ndarray, float]:
+    """Centre and half-width [m] of a square view of the whole herd (and x* if it is near)."""
+    lo, hi = x.min(axis=0), x.max(axis=0)
+    span = float(np.max(hi - lo))
+    if np.all(np.abs(reference - 0.5 * (lo + hi)) < span):
+        lo, hi = np.minimum(lo, reference), np.maximum(hi, reference)
+    c = 0.5 * (lo + hi)
+    return c, 0.5 * float(np.max(hi - lo)) * 1.12 + 1.0
+
+
+def _assignment_panels(axes: Any, run: SavedRun, inst: Instant) -> None:
+    x = inst.evaders
+    grey = (0.72, 0.72, 0.72)
+    hull = np.vstack([x[inst.hull], x[inst.hull[:1]]])
+    hull_colour = style.rgb01(style.HULL)
+    _evaders(axes[0], x, run.evader_models, final=True, s=14)
+    for ax in axes[1:]:
+        ax.scatter(x[:, 0], x[:, 1], s=14, c=[grey], zorder=3)
+    axes[1].plot(hull[:, 0], hull[:, 1], "-", color=hull_colour, lw=1.2, zorder=3.5)
+    axes[1].scatter(x[inst.hull, 0], x[inst.hull, 1], s=20, c="k", zorder=4)
+    axes[2].plot(hull[:, 0], hull[:, 1], "-", color=hull_colour, lw=0.8, zorder=3.5)
+    for label, c in enumerate(inst.centres):
+        col = style.rgb01(style.cluster_colour(label))
+        members = inst.hull[inst.labels == label]
+        # the centre under its members: a cluster of one vertex stays visible
+        axes[2].plot(c[0], c[1], color=col, **MARKS["centre"])
+        axes[2].scatter(x[members, 0], x[members, 1], s=26, c=[col], edgecolors="k",
+                        linewidths=0.4, zorder=5)
+    _assignment_marks(axes[3], inst)
+
+
+def _assignment_legend(fig: Any, run: SavedRun) -> None:
+    from matplotlib.lines import Line2D
+
+    c0 = style.rgb01(style.cluster_colour(0))
+    handles = [_dot(f"{style.model_label(m)} evader", style.rgb01(style.final_colour(m)))
+               for m in sorted(set(run.evader_models.tolist()))]
+    handles += [_dot("evader (b-d)", (0.72, 0.72, 0.72)), _proxy("herder", "herder"),
+                _proxy("reference", "reference x*"),
+                _dot("hull vertex (Eq. 11)", "k"),
+                Line2D([], [], color=style.rgb01(style.HULL), lw=1.2, label="convex hull"),
+                _dot("vertex of a cluster (one colour each)", c0),
+                _proxy("centre", "KMeans centre (Eq. 12)", color=c0),
+                _proxy("controlled", "controlled evader (Eq. 13)", mec=c0),
+                _proxy("vertex", "other hull vertex", mfc=c0), *_wall_handle(run)]
+    fig.legend(handles=handles, loc="outside lower center", ncol=4, fontsize=7.5,
+               frameon=False)
+
+
 def assignment_figure(run: SavedRun, path: str | Path, time: float = 0.0) -> float:
     """The four panels of the paper's Fig. 1 at the recorded instant nearest ``time``.
+
+    Panel (a) shows the whole scene; (b)-(d) are centred on the herd (the
+    herders outside them are counted in their titles).
 
     Parameters
     ----------
@@ -167,39 +327,28 @@ def assignment_figure(run: SavedRun, path: str | Path, time: float = 0.0) -> flo
         raise ConfigError(f"--time must be within the run, 0 to {run.t[-1]:g} s; got {time:g}")
     inst = run.instant(run.nearest(time))
     x, u = inst.evaders, inst.herders
-    models = run.evader_models
-    grey = (0.72, 0.72, 0.72)
-    ev_col = [style.rgb01(style.MODEL_COLOURS[m]) for m in models]
-    hull = np.vstack([x[inst.hull], x[inst.hull[:1]]])
     pts = np.vstack([x, u, inst.reference[None]])
     lo, hi = pts.min(axis=0), pts.max(axis=0)
-    pad = 0.08 * float(np.max(hi - lo)) + 1.0
-    fig = _figure(9.0, 9.0)
+    whole = (0.5 * (lo + hi), 0.5 * float(np.max(hi - lo)) * 1.08 + 1.0)
+    herd = _herd_view(x, inst.reference)
+    outside = int(np.count_nonzero(np.any(np.abs(u - herd[0]) > herd[1], axis=1)))
+    note = f", {outside} herder{'s' * (outside != 1)} outside" if outside else ""
+    fig = _figure(9.0, 9.6)
     axes = fig.subplots(2, 2).ravel()
-    titles = ("(a) configuration", "(b) convex hull", "(c) clusters", "(d) assignment")
-    h = style.rgb01(style.HERDER)
-    for ax, title in zip(axes, titles):
+    titles = ("(a) configuration", f"(b) convex hull{note}", f"(c) clusters{note}",
+              f"(d) assignment{note}")
+    for k, (ax, title) in enumerate(zip(axes, titles)):
+        c, half = whole if k == 0 else herd
         ax.set_title(title, fontsize=10)
-        ax.plot(u[:, 0], u[:, 1], "^", ms=8, color=h, zorder=6)
-        ax.plot(*inst.reference, "P", color="k", ms=8, zorder=6)
-        c, half = 0.5 * (lo + hi), 0.5 * float(np.max(hi - lo)) + pad
+        ax.plot(u[:, 0], u[:, 1], **MARKS["herder"])
+        ax.plot(*inst.reference, **MARKS["reference"])
         ax.set_xlim(c[0] - half, c[0] + half)
         ax.set_ylim(c[1] - half, c[1] + half)
         ax.set_aspect("equal", adjustable="box")
+        _walls(ax, run)
         _metre_axes(ax)
-    axes[0].scatter(x[:, 0], x[:, 1], s=14, c=ev_col, zorder=3)
-    axes[1].scatter(x[:, 0], x[:, 1], s=14, c=[grey], zorder=3)
-    axes[1].plot(hull[:, 0], hull[:, 1], "-", color=style.rgb01(style.HULL), lw=1.2)
-    axes[1].scatter(x[inst.hull, 0], x[inst.hull, 1], s=18, c="k", zorder=4)
-    axes[2].scatter(x[:, 0], x[:, 1], s=14, c=[grey], zorder=3)
-    axes[2].plot(hull[:, 0], hull[:, 1], "-", color=style.rgb01(style.HULL), lw=0.8)
-    for label, c in enumerate(inst.centres):
-        col = style.rgb01(style.cluster_colour(label))
-        members = inst.hull[inst.labels == label]
-        axes[2].scatter(x[members, 0], x[members, 1], s=22, c=[col], zorder=4)
-        axes[2].plot(c[0], c[1], "X", ms=9, color=col, mec="k", mew=0.6, zorder=5)
-    axes[3].scatter(x[:, 0], x[:, 1], s=14, c=[grey], zorder=3)
-    _assignment_marks(axes[3], inst)
+    _assignment_panels(axes, run, inst)
+    _assignment_legend(fig, run)
     fig.suptitle(f"{_title(run)}\ndynamic assignment at t = {inst.t:g} s: |C| = {len(inst.hull)} "
                  f"hull vertices, p = {len(inst.controlled)} controlled evaders", fontsize=9)
     _save(fig, path)

@@ -2,11 +2,16 @@
 
 :class:`FrameDrawer` draws an :class:`~physherd.render.instant.Instant` and
 its :class:`~physherd.render.history.History` into a BGR ``uint8`` array:
-evaders coloured by model, herders as robots with their heading, trails, the
-herd's convex hull (Eq. 11), the KMeans clusters of its vertices with their
-centres (Eq. 12), the controlled evaders (Eq. 13) as in the paper's Fig. 1,
-the reference x* and its path, a metre grid with a scale bar, and a side
-panel with the time, L_mu so far (Eq. 14), the escaped evaders and a legend.
+the physics world's walls and arena, evaders coloured by model (discs of
+their true size when the view is close enough), herders as robots with their
+heading, trails, the herd's convex hull (Eq. 11), the KMeans clusters of its
+vertices with their centres (Eq. 12), the controlled evaders (Eq. 13) as in
+the paper's Fig. 1, the reference x* and its path, a metre grid with a scale
+bar, and a side panel naming the controller, robots and world, with the
+time, L_mu so far (Eq. 14), the evaders far from the centroid and a legend.
+Herders, evaders and x* outside the view (or so near its edge that they
+would be cut) are drawn as markers on the edge, herders and x* with their
+distance to the herd's centroid.
 Everything is anti-aliased (``cv2.LINE_AA``) at sub-pixel precision; the
 grid, scale bar and legend are drawn once and copied into each frame.
 """
@@ -14,18 +19,20 @@ grid, scale bar and legend are drawn once and copied into each frame.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import cv2
 import numpy as np
 
 from ..scenario import Scenario
 from . import style
-from .camera import SUBPIXEL_BITS, Camera, FollowCamera, fit_camera, scene_bounds
+from .camera import (SUBPIXEL_BITS, Camera, FollowCamera, fit_camera, scene_bounds,
+                     wall_lines)
 from .history import History
 from .instant import Instant
 from .settings import VideoSettings
 
-__all__ = ["FrameDrawer", "nice_length"]
+__all__ = ["FrameDrawer", "nice_length", "inner_box", "clamp_to_box", "describe_run"]
 
 _AA = cv2.LINE_AA
 _SHIFT = SUBPIXEL_BITS
@@ -46,13 +53,46 @@ def _c(colour: tuple[int, int, int]) -> tuple[int, int, int]:
     return style.bgr(colour)
 
 
+def inner_box(viewport: tuple[int, int, int, int], pad: float) -> tuple[np.ndarray, np.ndarray]:
+    """The viewport shrunk by ``pad`` pixels on every side: ``(lo, hi)`` pixel corners."""
+    x0, y0, w, h = viewport
+    pad = min(pad, 0.25 * min(w, h))
+    return np.array([x0 + pad, y0 + pad]), np.array([x0 + w - pad, y0 + h - pad])
+
+
+def clamp_to_box(px: np.ndarray, box: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """Pixel points ``(k, 2)`` clamped into ``box``, and which of them were outside it."""
+    lo, hi = box
+    clamped = np.clip(px, lo, hi)
+    return clamped, np.any(clamped != px, axis=-1)
+
+
+def describe_run(scenario: Scenario) -> tuple[str, str, str]:
+    """The controller, herder robot model and world of a run, as the panel names them.
+
+    Read from the scenario's dict (``controller.kind``, default ``"implicit"``,
+    ``robot.model``, ``backend`` with its walls), as saved in ``trajectory.npz``.
+    """
+    d = scenario.to_dict()
+    controller = str(d["controller"].get("kind", "implicit"))
+    robot = str(d["robot"]["model"])
+    world = str(d["backend"])
+    phys = d.get("physics", {})
+    if world == "physics":
+        extras = (["arena"] if phys.get("arena") else []) + (
+            [f"{len(phys['walls'])} wall{'s' * (len(phys['walls']) != 1)}"]
+            if phys.get("walls") else [])
+        world += f" ({', '.join(extras)})" if extras else ""
+    return controller, robot, world
+
+
 class FrameDrawer:
     """Draws the frames of one run's video.
 
     Parameters
     ----------
     scenario : Scenario
-        The run (for the view, the title and the metrics window).
+        The run (for the view, the walls, the panel and the metrics window).
     evader_models : ndarray of int, shape (m,)
         Model id of each evader (0 = Inverse, 1 = Exponential).
     settings : VideoSettings
@@ -65,6 +105,8 @@ class FrameDrawer:
         panel fills the rest on the right.
     camera : Camera
         The camera of the last frame drawn (the fixed one for ``"fit"``).
+    off_view : dict
+        How many herders and evaders the last frame drew as edge markers.
     """
 
     def __init__(self, scenario: Scenario, evader_models: np.ndarray,
@@ -74,15 +116,24 @@ class FrameDrawer:
         self.models = np.asarray(evader_models, dtype=np.intp)
         w, h = settings.size
         self.ui = ui = h / 720.0
-        panel = min(int(round(300 * ui)) // 2 * 2, w // 2)
+        # panel text: never below 0.8 of its 720p size, so that it stays legible at 480p
+        self.tu = tu = max(ui, 0.8)
+        panel = min(int(round(300 * tu)) // 2 * 2, w // 2)
         self.viewport = (0, 0, w - panel, h)
         self.r_evader = 3.0 * ui
         self.r_herder = 9.0 * ui
-        self.font = 0.5 * ui
-        self.thick = 1 if ui < 1.5 else 2
-        self.line = 24 * ui
+        self.font = 0.5 * tu
+        self.thick = 1 if tu < 1.5 else 2
+        self.line = 22 * tu
+        self.walls = wall_lines(scenario)
+        phys = scenario.physics if scenario.backend == "physics" else None
+        self.size_evader = phys.evader_radius if phys is not None else 0.0
+        self.size_herder = phys.herder_radius if phys is not None else 0.0
+        self.size_wall = phys.wall_thickness if phys is not None else 0.0
         self.camera = fit_camera(*scene_bounds(scenario), self.viewport)
-        self._follow = FollowCamera(self.viewport) if settings.camera == "follow" else None
+        self._follow = (FollowCamera(self.viewport, herd_pixels=160.0 * ui)
+                        if settings.camera == "follow" else None)
+        self.off_view = {"herders": 0, "evaders": 0}
         self._background_for: Camera | None = None
         self._blank = np.empty((h, w, 3), np.uint8)
         self._blank[:] = _c(style.BACKGROUND)
@@ -103,6 +154,7 @@ class FrameDrawer:
         for y in np.arange(math.ceil(lo[1] / spacing), math.floor(hi[1] / spacing) + 1) * spacing:
             py = int(round(cam.to_pixel(np.array([0.0, y]))[1]))
             cv2.line(img, (x0, py), (x0 + vw - 1, py), _c(style.GRID), 1)
+        self._draw_walls(img, cam)
         # scale bar, bottom left of the scene
         length = nice_length(150.0 * self.ui / cam.scale)
         px = length * cam.scale
@@ -115,7 +167,15 @@ class FrameDrawer:
                      _SHIFT)
         label = f"{length:g} m"
         cv2.putText(img, label, (int(ax + px + 8 * self.ui), int(ay + 5 * self.ui)), _FONT,
-                    self.font, _c(style.TEXT), self.thick, _AA)
+                    max(self.font, 0.45), _c(style.TEXT), self.thick, _AA)
+
+    def _draw_walls(self, img: np.ndarray, cam: Camera) -> None:
+        """The walls and the arena, as thick as they are (at least 3 pixels)."""
+        if not self.walls:
+            return
+        width = max(3, int(round(2.0 * self.size_wall * cam.scale)))
+        cv2.polylines(img, [cam.to_fixed(line) for line in self.walls], False,
+                      _c(style.WALL), width, _AA, _SHIFT)
 
     @staticmethod
     def _fx(p: tuple[float, float]) -> tuple[int, int]:
@@ -126,56 +186,64 @@ class FrameDrawer:
         img[:] = _c(style.PANEL)
         cv2.line(img, (0, 0), (0, height - 1), _c(style.GRID), 1)
         s = self.scenario
-        x = int(14 * self.ui)
-        y = 30 * self.ui
-        cv2.putText(img, "physherd", (x, int(y)), _FONT, 0.7 * self.ui, _c(style.TEXT),
+        x = int(12 * self.tu)
+        y = 28 * self.tu
+        cv2.putText(img, "physherd", (x, int(y)), _FONT, 0.7 * self.tu, _c(style.TEXT),
                     self.thick + 1, _AA)
         y += self.line * 1.2
+        controller, robot, world = describe_run(s)
         for text in (f"{s.herd.model} herd, m = {s.herd.count}, n = {s.herders.count}",
-                     f"seed {s.seed}, {s.backend} world"):
+                     f"controller: {controller}", f"herders: {robot} robots",
+                     f"world: {world}", f"seed {s.seed}, T = {1000 * s.dt:g} ms"):
             self._text(img, text, x, y)
             y += self.line
-        self._dynamic_y = y + 0.5 * self.line
-        y = self._dynamic_y + 5.8 * self.line
+        self._dynamic_y = y + 0.4 * self.line
+        y = self._dynamic_y + 6.4 * self.line
         self._text(img, "legend", x, y)
-        y += self.line
-        sx = x + 10 * self.ui
-        tx = int(x + 30 * self.ui)
-        present = sorted(set(self.models.tolist())) or [0]
-        for model in present:
-            self._evader(img, (sx, y - 5 * self.ui), style.MODEL_COLOURS[model])
-            self._text(img, f"{style.MODEL_NAMES[model]} evader", tx, y)
-            y += self.line
-        c0 = style.cluster_colour(0)
-        self._evader(img, (sx, y - 5 * self.ui), style.MODEL_COLOURS[present[0]])
-        self._controlled(img, (sx, y - 5 * self.ui), c0)
-        self._text(img, "controlled evader", tx, y)
-        y += self.line
-        self._evader(img, (sx, y - 5 * self.ui), style.MODEL_COLOURS[present[0]])
-        self._hull_vertex(img, (sx, y - 5 * self.ui), c0)
-        self._text(img, "other hull vertex", tx, y)
-        y += self.line
-        self._centre(img, (sx, y - 5 * self.ui), c0)
-        self._text(img, "KMeans centre", tx, y)
-        y += self.line
-        cv2.line(img, self._fx((sx - 10 * self.ui, y - 5 * self.ui)),
-                 self._fx((sx + 10 * self.ui, y - 5 * self.ui)), _c(style.HULL),
-                 max(1, int(round(1.5 * self.ui))), _AA, _SHIFT)
-        self._text(img, "convex hull", tx, y)
-        y += self.line
-        self._herder(img, (sx, y - 5 * self.ui), np.array([1.0, 0.0]))
-        self._text(img, "herder (heading)", tx, y)
-        y += self.line
-        self._reference(img, (sx, y - 5 * self.ui))
-        self._text(img, "reference x* and path", tx, y)
-        y += self.line
-        self._text(img, f"trails: last {self.settings.trail:g} s", x, y + 0.3 * self.line)
+        self._draw_legend(img, x, y + self.line)
         return img
+
+    def _legend_rows(self) -> list[tuple[Any, str]]:
+        """``(draw(img, point), label)`` for each legend row."""
+        present = sorted(set(self.models.tolist())) or [0]
+        first = style.model_colour(present[0])
+        c0 = style.cluster_colour(0)
+        rows: list[tuple[Any, str]] = [
+            (lambda img, p, m=m: self._evader(img, p, style.model_colour(m)),
+             f"{style.model_label(m)} evader") for m in present]
+        rows += [
+            (lambda img, p: (self._evader(img, p, first), self._controlled(img, p, c0)),
+             "controlled evader"),
+            (lambda img, p: (self._evader(img, p, first), self._hull_vertex(img, p, c0)),
+             "other hull vertex"),
+            (lambda img, p: self._centre(img, p, c0), "KMeans centre"),
+            (lambda img, p: self._dash(img, p, style.HULL, 1.5), "convex hull"),
+            (lambda img, p: self._herder(img, p, np.array([1.0, 0.0])), "herder (heading)"),
+            (lambda img, p: self._edge_arrow(img, p, np.array([1.0, 0.0]), style.HERDER),
+             "off view: herder, dist. to x_c"),
+            (lambda img, p: self._reference(img, p), "reference x* and path"),
+        ]
+        if self.walls:
+            rows.append((lambda img, p: self._dash(img, p, style.WALL, 3.0), "wall"))
+        return rows
+
+    def _draw_legend(self, img: np.ndarray, x: float, y: float) -> None:
+        sx = x + 10 * self.tu
+        tx = int(x + 30 * self.tu)
+        for draw, label in self._legend_rows():
+            draw(img, (sx, y - 5 * self.tu))
+            self._text(img, label, tx, y)
+            y += self.line
+        self._text(img, f"trails: last {self.settings.trail:g} s", x, y + 0.2 * self.line)
+
+    def _dash(self, img: np.ndarray, p: tuple[float, float], colour, width: float) -> None:
+        cv2.line(img, self._fx((p[0] - 10 * self.tu, p[1])), self._fx((p[0] + 10 * self.tu, p[1])),
+                 _c(colour), max(1, int(round(width * self.tu))), _AA, _SHIFT)
 
     def _text(self, img: np.ndarray, text: str, x: float, y: float) -> None:
         """One line of panel text, shrunk if needed to fit the panel's width."""
         scale = self.font
-        room = img.shape[1] - x - 6 * self.ui
+        room = img.shape[1] - x - 6 * self.tu
         width = cv2.getTextSize(text, _FONT, scale, self.thick)[0][0]
         if width > room > 0:
             scale *= room / width
@@ -185,14 +253,16 @@ class FrameDrawer:
     def _evader(self, img: np.ndarray, p: tuple[float, float], colour) -> None:
         cv2.circle(img, self._fx(p), int(round(self.r_evader * _ONE)), _c(colour), -1, _AA, _SHIFT)
 
-    def _controlled(self, img: np.ndarray, p: tuple[float, float], colour) -> None:
-        a = self.r_evader + 3.0 * self.ui
+    def _controlled(self, img: np.ndarray, p: tuple[float, float], colour,
+                    grow: float = 0.0) -> None:
+        a = self.r_evader + grow + 3.0 * self.ui
         cv2.rectangle(img, self._fx((p[0] - a, p[1] - a)), self._fx((p[0] + a, p[1] + a)),
                       _c(colour), max(1, int(round(2 * self.ui))), _AA, _SHIFT)
 
-    def _hull_vertex(self, img: np.ndarray, p: tuple[float, float], colour) -> None:
-        cv2.circle(img, self._fx(p), int(round((self.r_evader + 2.0 * self.ui) * _ONE)),
-                   _c(colour), 1, _AA, _SHIFT)
+    def _hull_vertex(self, img: np.ndarray, p: tuple[float, float], colour,
+                     grow: float = 0.0) -> None:
+        cv2.circle(img, self._fx(p), int(round((self.r_evader + grow + 2.0 * self.ui) * _ONE)),
+                   _c(colour), max(1, int(round(1.5 * self.ui))), _AA, _SHIFT)
 
     def _centre(self, img: np.ndarray, p: tuple[float, float], colour) -> None:
         a = 5.0 * self.ui
@@ -202,8 +272,9 @@ class FrameDrawer:
         cv2.line(img, self._fx((p[0] - a, p[1] + a)), self._fx((p[0] + a, p[1] - a)), _c(colour),
                  t, _AA, _SHIFT)
 
-    def _herder(self, img: np.ndarray, p: tuple[float, float], heading: np.ndarray | None) -> None:
-        r = self.r_herder
+    def _herder(self, img: np.ndarray, p: tuple[float, float], heading: np.ndarray | None,
+                radius: float | None = None) -> None:
+        r = self.r_herder if radius is None else radius
         if heading is not None and np.all(np.isfinite(heading)):
             # heading in pixels: y flips
             d = np.array([heading[0], -heading[1]])
@@ -225,6 +296,19 @@ class FrameDrawer:
         cv2.line(img, self._fx((p[0] - a, p[1])), self._fx((p[0] + a, p[1])), col, t, _AA, _SHIFT)
         cv2.line(img, self._fx((p[0], p[1] - a)), self._fx((p[0], p[1] + a)), col, t, _AA, _SHIFT)
 
+    def _edge_arrow(self, img: np.ndarray, p: tuple[float, float], direction: np.ndarray,
+                    colour) -> None:
+        """A triangle at ``p`` pointing along ``direction`` (pixels, y down): something off view."""
+        d = np.asarray(direction, dtype=float)
+        d = d / max(float(np.linalg.norm(d)), 1e-12)
+        n = np.array([-d[1], d[0]])
+        c = np.asarray(p, dtype=float)
+        a = 8.0 * self.ui
+        tri = np.array([c + d * a, c - d * a + n * 0.8 * a, c - d * a - n * 0.8 * a])
+        cv2.fillConvexPoly(img, np.rint(tri * _ONE).astype(np.int32), _c(colour), _AA, _SHIFT)
+        cv2.polylines(img, [np.rint(tri * _ONE).astype(np.int32)], True, _c(style.HERDER_EDGE),
+                      1, _AA, _SHIFT)
+
     # ---------------------------------------------------------------- one frame
     def draw(self, inst: Instant, history: History) -> np.ndarray:
         """The frame of ``inst``, with ``history`` fed up to and including it.
@@ -235,7 +319,7 @@ class FrameDrawer:
             BGR image; the drawer's own buffer, overwritten by the next call.
         """
         if self._follow is not None:
-            self.camera = self._follow.update(inst.evaders, inst.herders)
+            self.camera = self._follow.update(inst.evaders, inst.herders, inst.reference)
         cam = self.camera
         img = self._frame
         if self._follow is not None:
@@ -245,66 +329,127 @@ class FrameDrawer:
                 self._draw_background(cam, self._background)
                 self._background_for = cam
             np.copyto(img, self._background)
-        ui = self.ui
-        # reference path and trails
-        path = history.reference_path()
-        if len(path) > 1:
-            cv2.polylines(img, [cam.to_fixed(path)], False, _c(style.REFERENCE),
-                          max(1, int(round(1.5 * ui))), _AA, _SHIFT)
-        ev_trail, he_trail = history.trails()
-        if ev_trail.shape[1] > 1:
-            cv2.polylines(img, list(cam.to_fixed(ev_trail)), False, _c(style.TRAIL_EVADER), 1,
-                          _AA, _SHIFT)
-            cv2.polylines(img, list(cam.to_fixed(he_trail)), False, _c(style.TRAIL_HERDER),
-                          max(1, int(round(2 * ui))), _AA, _SHIFT)
-        # convex hull and clusters (Eqs. 11-12)
-        ev = cam.to_pixel(inst.evaders)
-        if len(inst.hull) > 1:
-            cv2.polylines(img, [cam.to_fixed(inst.evaders[inst.hull])], True, _c(style.HULL),
-                          max(1, int(round(1.5 * ui))), _AA, _SHIFT)
-        centres = cam.to_pixel(inst.centres)
-        for j, label in zip(inst.hull.tolist(), inst.labels.tolist()):
-            if label < len(centres):
-                cv2.line(img, self._fx(centres[label]), self._fx(ev[j]),
-                         _c(style.cluster_colour(label)), 1, _AA, _SHIFT)
-        # evaders, coloured by model
-        colours = [_c(c) for c in style.MODEL_COLOURS]
-        rad = int(round(self.r_evader * _ONE))
-        for (x, y), model in zip(cam.to_fixed(inst.evaders).tolist(), self.models.tolist()):
-            cv2.circle(img, (x, y), rad, colours[model], -1, _AA, _SHIFT)
-        controlled = set(inst.controlled.tolist())
-        for j, label in zip(inst.hull.tolist(), inst.labels.tolist()):
-            colour = style.cluster_colour(label)
-            if j in controlled:
-                self._controlled(img, ev[j], colour)
-            else:
-                self._hull_vertex(img, ev[j], colour)
-        for label, c in enumerate(centres):
-            self._centre(img, c, style.cluster_colour(label))
-        self._reference(img, cam.to_pixel(inst.reference))
-        # herders on top
-        heading = history.heading
-        for i, p in enumerate(cam.to_pixel(inst.herders)):
-            self._herder(img, p, None if heading is None else heading[i])
-        # side panel
+        self._draw_trails(img, cam, history)
+        self._draw_assignment(img, cam, inst)
+        self._draw_evaders(img, cam, inst)
+        self._draw_marks(img, cam, inst)
+        self._draw_herders(img, cam, inst, history.heading)
         x0 = self.viewport[2]
         img[:, x0:] = self._panel
         self._overlay(img[:, x0:], inst, history)
         return img
 
+    def _draw_trails(self, img: np.ndarray, cam: Camera, history: History) -> None:
+        """The reference's path so far and the trails of the evaders and herders."""
+        path = history.reference_path()
+        if len(path) > 1:
+            cv2.polylines(img, [cam.to_fixed(path)], False, _c(style.REFERENCE),
+                          max(1, int(round(1.5 * self.ui))), _AA, _SHIFT)
+        ev_trail, he_trail = history.trails()
+        if ev_trail.shape[1] > 1:
+            cv2.polylines(img, list(cam.to_fixed(ev_trail)), False, _c(style.TRAIL_EVADER), 1,
+                          _AA, _SHIFT)
+            cv2.polylines(img, list(cam.to_fixed(he_trail)), False, _c(style.TRAIL_HERDER),
+                          max(1, int(round(2 * self.ui))), _AA, _SHIFT)
+
+    def _draw_assignment(self, img: np.ndarray, cam: Camera, inst: Instant) -> None:
+        """The convex hull (Eq. 11) and each vertex's link to its KMeans centre (Eq. 12)."""
+        if len(inst.hull) > 1:
+            cv2.polylines(img, [cam.to_fixed(inst.evaders[inst.hull])], True, _c(style.HULL),
+                          max(1, int(round(1.5 * self.ui))), _AA, _SHIFT)
+        ev = cam.to_pixel(inst.evaders)
+        centres = cam.to_pixel(inst.centres)
+        for j, label in zip(inst.hull.tolist(), inst.labels.tolist()):
+            if label < len(centres):
+                cv2.line(img, self._fx(centres[label]), self._fx(ev[j]),
+                         _c(style.cluster_colour(label)), 1, _AA, _SHIFT)
+
+    def _evader_radius(self, cam: Camera) -> float:
+        """Evader disc radius [pixels]: its true size when that is larger than the symbol."""
+        return max(self.r_evader, self.size_evader * cam.scale)
+
+    def _draw_evaders(self, img: np.ndarray, cam: Camera, inst: Instant) -> None:
+        """Evaders coloured by model; those off view as rings on the edge."""
+        r = self._evader_radius(cam)
+        px, out = clamp_to_box(cam.to_pixel(inst.evaders), inner_box(self.viewport, r + 1.0))
+        self.off_view["evaders"] = int(np.count_nonzero(out))
+        colours = [_c(style.model_colour(m)) for m in range(int(self.models.max(initial=0)) + 1)]
+        rad = int(round(r * _ONE))
+        ring = int(round(self.r_evader * _ONE))
+        fixed = np.rint(px * _ONE).astype(np.int64).tolist()
+        for (x, y), model, off in zip(fixed, self.models.tolist(), out.tolist()):
+            if off:
+                cv2.circle(img, (x, y), ring, colours[model], max(1, int(round(1.5 * self.ui))),
+                           _AA, _SHIFT)
+            else:
+                cv2.circle(img, (x, y), rad, colours[model], -1, _AA, _SHIFT)
+
+    def _draw_marks(self, img: np.ndarray, cam: Camera, inst: Instant) -> None:
+        """Controlled evaders (Eq. 13), other hull vertices, KMeans centres, and x*."""
+        ev = cam.to_pixel(inst.evaders)
+        grow = self._evader_radius(cam) - self.r_evader
+        controlled = set(inst.controlled.tolist())
+        for j, label in zip(inst.hull.tolist(), inst.labels.tolist()):
+            colour = style.cluster_colour(label)
+            if j in controlled:
+                self._controlled(img, ev[j], colour, grow)
+            else:
+                self._hull_vertex(img, ev[j], colour, grow)
+        for label, c in enumerate(cam.to_pixel(inst.centres)):
+            self._centre(img, c, style.cluster_colour(label))
+        ref = cam.to_pixel(inst.reference)[None]
+        box = inner_box(self.viewport, 12.0 * self.ui)
+        p, out = clamp_to_box(ref, box)
+        if out[0]:
+            centroid = inst.evaders.mean(axis=0)
+            self._off_view_marker(img, p[0], ref[0] - p[0], style.REFERENCE,
+                                  f"x* {np.linalg.norm(inst.reference - centroid):.0f} m")
+        else:
+            self._reference(img, p[0])
+
+    def _draw_herders(self, img: np.ndarray, cam: Camera, inst: Instant,
+                      heading: np.ndarray | None) -> None:
+        """Herders on top; those off view (or cut by the edge) as arrows with their distance."""
+        r = max(self.r_herder, self.size_herder * cam.scale)
+        px = cam.to_pixel(inst.herders)
+        p, out = clamp_to_box(px, inner_box(self.viewport, r + 8.0 * self.ui))
+        self.off_view["herders"] = int(np.count_nonzero(out))
+        centroid = inst.evaders.mean(axis=0)
+        dist = np.linalg.norm(inst.herders - centroid, axis=1)
+        for i in range(len(px)):
+            if out[i]:
+                self._off_view_marker(img, p[i], px[i] - p[i], style.HERDER, f"{dist[i]:.0f} m")
+            else:
+                self._herder(img, p[i], None if heading is None else heading[i], r)
+
+    def _off_view_marker(self, img: np.ndarray, p: np.ndarray, direction: np.ndarray,
+                         colour, label: str) -> None:
+        """An edge arrow towards something off view, labelled on the inside of the view."""
+        self._edge_arrow(img, p, direction, colour)
+        d = direction / max(float(np.linalg.norm(direction)), 1e-12)
+        scale = max(self.font, 0.4)
+        (tw, th), _ = cv2.getTextSize(label, _FONT, scale, self.thick)
+        at = p - d * (14.0 * self.ui + 0.5 * tw)
+        org = (int(at[0] - 0.5 * tw), int(at[1] + 0.5 * th))
+        cv2.putText(img, label, org, _FONT, scale, _c(style.BACKGROUND), self.thick + 2, _AA)
+        cv2.putText(img, label, org, _FONT, scale, _c(colour), self.thick, _AA)
+
     def _overlay(self, panel: np.ndarray, inst: Instant, history: History) -> None:
         s = history.summary()
-        x = 14 * self.ui
+        x = 12 * self.tu
         y = self._dynamic_y
         if math.isfinite(s["L_mu"]):
             lmu = f"L_mu so far = {s['L_mu']:.3g} m"
-            lmu2 = f"  ({s['L_mu_paper']:.3g} x 10 m, paper)"
+            lmu2 = f"  = {s['L_mu_paper']:.3g} in paper units (10 m)"
         else:
-            lmu = "L_mu so far = -"
-            lmu2 = f"  (window from t = {s['window_start']:g} s)"
-        escaped = (f"escaped: {s['escaped']} of {len(inst.evaders)} "
-                   f"(> {s['escape_radius']:g} m from x_c)")
-        lines = (f"t = {inst.t:7.1f} s", lmu, lmu2, f"|x_c - x*| = {s['error']:.3g} m", escaped)
+            lmu = "L_mu so far: -"
+            lmu2 = f"  (its window starts at t = {s['window_start']:g} s)"
+        far = (f"far from x_c now: {s['escaped']} of {len(inst.evaders)} "
+               f"(> {s['escape_radius']:g} m)")
+        off = self.off_view
+        lines = [f"t = {inst.t:7.1f} s", lmu, lmu2, f"|x_c - x*| = {s['error']:.3g} m", far]
+        if off["herders"] or off["evaders"]:
+            lines.append(f"off view: {off['herders']} herders, {off['evaders']} evaders")
         for text in lines:
             self._text(panel, text, x, y)
             y += self.line

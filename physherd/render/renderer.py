@@ -23,10 +23,11 @@ from ..simulation import initial_state
 from .frame import FrameDrawer
 from .history import History
 from .instant import Instant, SavedRun, instant_from_step
-from .settings import TIME_SLACK, VideoSettings
+from .settings import TIME_SLACK, VideoSettings, frame_count
 from .video import FrameSink, open_video
 
-__all__ = ["VideoRenderer", "LiveVideo", "render_run", "scenario_evader_models"]
+__all__ = ["VideoRenderer", "LiveVideo", "render_run", "render_stills", "scenario_evader_models",
+           "StillFrames"]
 
 
 class VideoRenderer:
@@ -119,6 +120,52 @@ def render_run(run: SavedRun, sink: FrameSink, settings: VideoSettings) -> int:
             abort()
         raise
     return renderer.frames
+
+
+class StillFrames:
+    """A sink that keeps copies of the frames whose index is in ``wanted`` only.
+
+    Attributes
+    ----------
+    frames : dict of int to ndarray
+        Frame index -> BGR frame.
+    """
+
+    def __init__(self, wanted: set[int]) -> None:
+        self.wanted = wanted
+        self.frames: dict[int, np.ndarray] = {}
+        self._k = 0
+
+    def write(self, frame: np.ndarray) -> None:
+        """Keep ``frame`` if it is wanted."""
+        if self._k in self.wanted:
+            self.frames[self._k] = frame.copy()
+        self._k += 1
+
+    def close(self) -> None:
+        """Nothing to finish."""
+
+
+def render_stills(run: SavedRun, settings: VideoSettings,
+                  fractions: list[float]) -> list[tuple[float, np.ndarray]]:
+    """The video frames at fractions of a saved run's duration, as the video shows them.
+
+    Every frame is drawn in order (the follow camera and the trails depend on
+    the frames before), none is encoded; frame ``round(f (K - 1))`` of the
+    ``K`` frames is kept for each fraction ``f``.
+
+    Returns
+    -------
+    list of (float, ndarray)
+        The simulated time [s] and BGR image of each still, in the order of ``fractions``.
+    """
+    if not fractions or any(not 0.0 <= f <= 1.0 for f in fractions):
+        raise ConfigError(f"--at takes fractions of the run in [0, 1], got {fractions}")
+    count = frame_count(float(run.t[-1]), settings.speed, settings.fps)
+    wanted = [int(round(f * (count - 1))) for f in fractions]
+    sink = StillFrames(set(wanted))
+    render_run(run, sink, settings)
+    return [(settings.frame_time(k), sink.frames[k]) for k in wanted]
 
 
 class LiveVideo:

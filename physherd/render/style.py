@@ -9,7 +9,8 @@ from __future__ import annotations
 
 __all__ = ["MODEL_COLOURS", "MODEL_NAMES", "HERDER", "HERDER_EDGE", "REFERENCE", "HULL",
            "BACKGROUND", "GRID", "PANEL", "TEXT", "TRAIL_EVADER", "TRAIL_HERDER",
-           "CLUSTER_COLOURS", "cluster_colour", "bgr", "rgb01"]
+           "CLUSTER_COLOURS", "WALL", "FINAL_COLOURS", "cluster_colour", "model_colour",
+           "model_label", "final_colour", "bgr", "rgb01"]
 
 Colour = tuple[int, int, int]
 
@@ -26,6 +27,9 @@ PANEL: Colour = (244, 244, 244)
 TEXT: Colour = (25, 25, 25)
 TRAIL_EVADER: Colour = (165, 195, 220)
 TRAIL_HERDER: Colour = (240, 160, 160)
+WALL: Colour = (70, 70, 80)
+#: Final positions in the trajectory figures, by model: dark shades of the model colours.
+FINAL_COLOURS: tuple[Colour, ...] = ((10, 50, 95), (150, 65, 0))
 CLUSTER_COLOURS: tuple[Colour, ...] = (
     (44, 160, 44), (148, 103, 189), (227, 119, 194), (23, 190, 207),
     (188, 189, 34), (140, 86, 75), (127, 127, 127),
@@ -35,6 +39,21 @@ CLUSTER_COLOURS: tuple[Colour, ...] = (
 def cluster_colour(label: int) -> Colour:
     """Colour of KMeans cluster ``label`` (cycling)."""
     return CLUSTER_COLOURS[int(label) % len(CLUSTER_COLOURS)]
+
+
+def model_colour(model_id: int) -> Colour:
+    """Colour of the evaders of model ``model_id``."""
+    return MODEL_COLOURS[int(model_id) % len(MODEL_COLOURS)]
+
+
+def model_label(model_id: int) -> str:
+    """Name of evader model ``model_id``, as legends write it."""
+    return MODEL_NAMES[int(model_id) % len(MODEL_NAMES)]
+
+
+def final_colour(model_id: int) -> Colour:
+    """Colour of the final positions of model ``model_id``'s evaders in the figures."""
+    return FINAL_COLOURS[int(model_id) % len(FINAL_COLOURS)]
 
 
 def bgr(colour: Colour) -> tuple[int, int, int]:
