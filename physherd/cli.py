@@ -18,7 +18,7 @@ from .errors import ConfigError, PhysherdError
 __all__ = ["main", "build_parser", "COMMANDS"]
 
 #: Subcommand modules under physherd.commands, in help order.
-COMMANDS = ("run", "gains", "render", "bench", "sweep", "table")
+COMMANDS = ("run", "gains", "render", "report", "bench", "sweep", "table")
 
 
 class _Parser(argparse.ArgumentParser):

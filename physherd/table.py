@@ -31,7 +31,8 @@ from .paper import TABLE2
 from .runner import METRICS_FILE
 from .scenario import HERD_MODELS, Scenario
 
-__all__ = ["Cell", "Group", "load_runs", "group_runs", "render", "compare", "FORMATS"]
+__all__ = ["Cell", "Group", "load_runs", "load_run_files", "cell_key", "group_runs", "render",
+           "compare", "FORMATS", "value_text", "paper_text"]
 
 FORMATS = ("markdown", "csv", "html")
 
@@ -131,8 +132,8 @@ class Group:
         return [m for m in HERD_MODELS if m in present]
 
 
-def load_runs(folder: str | Path) -> list[dict[str, Any]]:
-    """Every complete ``metrics.json`` under ``folder`` (hidden folders skipped).
+def load_run_files(folder: str | Path) -> list[tuple[Path, dict[str, Any]]]:
+    """Every complete ``metrics.json`` under ``folder`` (hidden folders skipped), with its path.
 
     Raises
     ------
@@ -151,10 +152,15 @@ def load_runs(folder: str | Path) -> list[dict[str, Any]]:
         except (OSError, ValueError):
             continue
         if isinstance(data, dict) and data.get("complete") is True and "scenario" in data:
-            runs.append(data)
+            runs.append((path, data))
     if not runs:
         raise ConfigError(f"no complete runs (metrics.json) under {root}")
     return runs
+
+
+def load_runs(folder: str | Path) -> list[dict[str, Any]]:
+    """Every complete ``metrics.json`` under ``folder`` (see :func:`load_run_files`)."""
+    return [data for _, data in load_run_files(folder)]
 
 
 def _flatten(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -176,15 +182,24 @@ def _label(flat: dict[str, Any], defaults: dict[str, Any]) -> str:
     return head + (f" ({', '.join(diffs)})" if diffs else "")
 
 
+def cell_key(run: dict[str, Any],
+             defaults: dict[str, Any] | None = None) -> tuple[str, tuple[str, int, int]]:
+    """The group label and ``(model, m, n)`` cell of a run's ``metrics.json`` dict."""
+    if defaults is None:
+        defaults = _flatten(Scenario().to_dict())
+    flat = _flatten(run["scenario"])
+    key = (flat["herd.model"], int(flat["herd.count"]), int(flat["herders.count"]))
+    return _label(flat, defaults), key
+
+
 def group_runs(runs: Iterable[dict[str, Any]]) -> list[Group]:
     """Group runs into tables (see the module docstring), ordered by label."""
     defaults = _flatten(Scenario().to_dict())
     groups: dict[str, Group] = {}
     for r in runs:
+        label, key = cell_key(r, defaults)
         flat = _flatten(r["scenario"])
-        label = _label(flat, defaults)
         g = groups.setdefault(label, Group(label))
-        key = (flat["herd.model"], int(flat["herd.count"]), int(flat["herders.count"]))
         cell = g.cells.setdefault(key, Cell(*key, red_L_mu=flat.get("metrics.red_L_mu", 0.6),
                                             yellow_L_sigma=flat.get("metrics.yellow_L_sigma", 1.0)))
         cell.seeds.append(int(flat["seed"]))
@@ -195,6 +210,16 @@ def group_runs(runs: Iterable[dict[str, Any]]) -> list[Group]:
 
 def _pm(mean: float, spread: float, seeds: int) -> str:
     return f"{mean:.2e}" + (f" ± {spread:.1e}" if seeds > 1 else "")
+
+
+def value_text(c: Cell) -> str:
+    """A cell's ``L_mu | L_sigma`` (means ± spreads over seeds, paper's units)."""
+    return _value(c)
+
+
+def paper_text(c: Cell) -> str:
+    """The paper's ``L_mu | L_sigma`` of a cell (it must have one)."""
+    return _paper_value(c)
 
 
 def _value(c: Cell, sep: str = " | ") -> str:

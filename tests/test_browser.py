@@ -16,10 +16,10 @@ from .browser import VIDEO_PROBE, dump_dom
 def probe_video(folder, name):
     page = folder / "probe.html"
     page.write_text(VIDEO_PROBE)
-    dom, errors = dump_dom(f"{page.as_uri()}?src={name}")
+    dom = dump_dom(f"{page.as_uri()}?src={name}")
     m = re.search(r'<pre id="out">([^<]*)</pre>', dom)
     assert m, dom[:500]
-    return json.loads(m.group(1)) if m.group(1) != "pending" else {}, errors
+    return json.loads(m.group(1)) if m.group(1) != "pending" else {}
 
 
 def test_default_video_plays_in_chromium(tmp_path, monkeypatch):
@@ -27,7 +27,7 @@ def test_default_video_plays_in_chromium(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     assert main(["run", "--model", "inverse", "--evaders", "50", "--herders", "4",
                  "--duration", "60", "--video", "v.mp4", "--quiet"]) == 0
-    seen, _ = probe_video(tmp_path, "v.mp4")
+    seen = probe_video(tmp_path, "v.mp4")
     print("chromium saw", seen)
     frames = frame_count(60.0, 10.0, 25.0)
     assert frames == 151
@@ -42,5 +42,5 @@ def test_mp4v_video_does_not_play_in_chromium(tmp_path):
     assert main(["run", "--evaders", "20", "--herders", "3", "--backend", "kinematic",
                  "--duration", "4", "--out", str(tmp_path / "r"), "--quiet",
                  "--video", str(tmp_path / "m.mp4"), "--codec", "mp4v"]) == 0
-    seen, _ = probe_video(tmp_path, "m.mp4")
+    seen = probe_video(tmp_path, "m.mp4")
     assert seen == {"error": 4}
