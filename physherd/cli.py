@@ -48,8 +48,12 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     """The full argument parser with every subcommand."""
+    from . import __version__
+
     parser = _Parser(prog="physherd",
                      description="Multi-robot implicit control of massive herds.")
+    parser.add_argument("--version", action="version", version=f"physherd {__version__}",
+                        help="print the version and exit")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     for name in COMMANDS:

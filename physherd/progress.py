@@ -46,8 +46,12 @@ class ProgressBar:
         width = 30
         bar = "#" * int(frac * width) + " " * (width - int(frac * width))
         elapsed = now - self._start
-        eta = elapsed * (1 - frac) / frac if frac > 0 else float("nan")
-        eta_s = f"ETA {eta:4.0f} s" if frac < 1 else f"{elapsed:4.0f} s"
+        if frac >= 1:
+            eta_s = f"{elapsed:4.0f} s"
+        elif frac > 0:
+            eta_s = f"ETA {elapsed * (1 - frac) / frac:4.0f} s"
+        else:  # nothing done yet: no rate to extrapolate from
+            eta_s = "ETA    - s"
         self.stream.write(f"\r{self.label} [{bar}] {frac:4.0%} {eta_s} {extra}")
         self.stream.flush()
 

@@ -1,5 +1,6 @@
 """The physherd command line: outputs, summary, one-line errors with exit code 2."""
 
+import argparse
 import json
 import subprocess
 import sys
@@ -81,3 +82,57 @@ def test_packages_import_in_any_order(first):
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "Simulation"
+
+
+def _parsers(parser):
+    yield parser.prog, parser
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in action.choices.values():
+                yield from _parsers(sub)
+
+
+def test_every_flag_and_command_has_help():
+    from physherd.cli import build_parser
+
+    missing = []
+    for prog, parser in _parsers(build_parser()):
+        for action in parser._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                missing += [f"{prog} {a.dest}" for a in action._choices_actions if not a.help]
+            elif not action.help or action.help == argparse.SUPPRESS:
+                missing.append(f"{prog} {'/'.join(action.option_strings) or action.dest}")
+    assert missing == []
+
+
+def test_version(capsys):
+    import physherd
+    from physherd.cli import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(["--version"])
+    assert exc.value.code == 0
+    assert capsys.readouterr().out.strip() == f"physherd {physherd.__version__}"
+
+
+def test_bench_has_no_duration_flag(capsys):
+    from physherd.cli import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(["bench", "--duration", "10"])
+    assert exc.value.code == 2
+    assert "unrecognized arguments: --duration" in capsys.readouterr().err
+
+
+def test_progress_bar_starts_without_nan():
+    import io
+
+    from physherd.progress import ProgressBar
+
+    out = io.StringIO()
+    bar = ProgressBar(100, label="x", stream=out, enabled=True, interval=0.0)
+    bar.update(0)
+    bar.update(50)
+    bar.update(100)
+    text = out.getvalue()
+    assert "nan" not in text and "ETA    - s" in text and " 50% ETA" in text

@@ -30,7 +30,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "stage (assignment, controller, evader model, world step, "
                                    "observation, metrics, recording), single-threaded; "
                                    "report the median per period and peak memory.")
-    add_scenario_arguments(p)
+    add_scenario_arguments(p, skip=("--duration",))  # bench times --steps periods
     p.add_argument("--evaders", type=int_list, default=[300], metavar="M[,M...]",
                    help="herd sizes to time (default 300)")
     p.add_argument("--herders", type=int_list, default=[5], metavar="N[,N...]",

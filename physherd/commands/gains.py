@@ -18,10 +18,12 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description="Check the paper's stability condition for F and H "
                                    "(Eq. 10) and print the desired closed loop's "
                                    "step-response figures (python-control).")
-    p.add_argument("--gain-F", type=float, default=0.25, metavar="F")
-    p.add_argument("--gain-H", type=float, default=50.0, metavar="H")
+    p.add_argument("--gain-F", type=float, default=0.25, metavar="F",
+                   help="gain F of the evaders' target dynamics, 1/s (default 0.25, the paper's)")
+    p.add_argument("--gain-H", type=float, default=50.0, metavar="H",
+                   help="gain H of the h dynamics, 1/s (default 50, the paper's)")
     p.add_argument("--dt", type=float, default=0.04, metavar="SECONDS",
-                   help="control period T for the discrete-time poles")
+                   help="control period T for the discrete-time poles (default 0.04)")
     p.add_argument("--json", action="store_true", help="print the analysis as JSON")
     p.set_defaults(func=cmd_gains)
 

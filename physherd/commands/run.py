@@ -17,15 +17,21 @@ from .render import add_video_arguments, check_video_flags, video_settings_from_
 __all__ = ["register", "scenario_from_args", "add_scenario_arguments"]
 
 
-def add_scenario_arguments(p: argparse.ArgumentParser) -> None:
-    """The flags that build a scenario (shared by run, bench and sweep-like commands)."""
+def add_scenario_arguments(p: argparse.ArgumentParser, skip: tuple[str, ...] = ()) -> None:
+    """The flags that build a scenario (shared by run, bench and sweep-like commands).
+
+    ``skip`` names flags (e.g. ``"--duration"``) that a command does not take.
+    """
     p.add_argument("--scenario", metavar="FILE.toml", help="start from this scenario file")
     p.add_argument("--model", choices=HERD_MODELS, help="evader model (default inverse)")
     p.add_argument("--evaders", type=int, metavar="M", help="number of evaders (default 50)")
     p.add_argument("--herders", type=int, metavar="N", help="number of herders (default 4)")
     p.add_argument("--seed", type=int, metavar="S", help="random seed (default 0)")
-    p.add_argument("--backend", choices=BACKENDS, help="world to simulate in")
-    p.add_argument("--duration", type=float, metavar="SECONDS", help="simulated time (default 400)")
+    p.add_argument("--backend", choices=BACKENDS,
+                   help=f"world to simulate in (default {Scenario().backend})")
+    if "--duration" not in skip:
+        p.add_argument("--duration", type=float, metavar="SECONDS",
+                       help="simulated time (default 400)")
     p.add_argument("--dt", type=float, metavar="SECONDS", help="control period T (default 0.04)")
     p.add_argument("--robot", choices=("holonomic", "unicycle"),
                    help="herder robot model (default holonomic, the paper's)")

@@ -23,14 +23,20 @@ def register(sub: argparse._SubParsersAction) -> None:
         "sweep", help="run a grid of scenarios (Table 2), parallel and resumable",
         description="Run every combination of the lists, one folder per run under DIR "
                     "(written atomically). Running the same command again skips the runs "
-                    "already done, so an interrupted sweep resumes where it stopped.")
+                    "already done, so an interrupted sweep resumes where it stopped. "
+                    "Without list flags the grid is the paper's Table 2: models "
+                    f"{','.join(HERD_MODELS)} x evaders {_ints} x herders "
+                    f"{','.join(str(v) for v in TABLE2_HERDERS)} (seed 0): "
+                    f"{len(HERD_MODELS) * len(TABLE2_EVADERS) * len(TABLE2_HERDERS)} runs. "
+                    "--dry-run lists them without running.")
     p.add_argument("--models", default=",".join(HERD_MODELS), metavar="LIST",
                    help=f"herd models (default {','.join(HERD_MODELS)})")
     p.add_argument("--evaders", dest="evaders_list", default=_ints, metavar="LIST",
                    help=f"evader counts m, e.g. 10,50 or 10-12 (default {_ints})")
     p.add_argument("--herders", dest="herders_list",
                    default=",".join(str(v) for v in TABLE2_HERDERS), metavar="LIST",
-                   help="herder counts n (default 3,4,5,6)")
+                   help="herder counts n, a list as --evaders (default 3,4,5,6: Table 2's "
+                        "columns)")
     p.add_argument("--seeds", default="0", metavar="LIST", help='seeds: "0-4" or "0,2,5" (default 0)')
     p.add_argument("--backend", dest="backends", metavar="LIST",
                    help=f"world(s): {', '.join(BACKENDS)} (default: the base scenario's)")
@@ -99,6 +105,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     say = (lambda *a: None) if args.quiet else (lambda text: print(text, flush=True))
     say(f"physherd sweep: {len(tasks)} runs, {skipped} already done, {len(todo)} to run "
         f"in {out}/")
+    if args.dry_run:
+        say(f"grid: models {args.models} x evaders {args.evaders_list} x herders "
+            f"{args.herders_list} x seeds {args.seeds}; backend "
+            f"{args.backends or base.backend}, assignment {args.assignments}")
     if args.dry_run:
         for t in todo:
             print(t.name)

@@ -14,7 +14,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "files under DIR, with the published values and a count of "
                                    "the cells whose colour agrees. No simulation is run.")
     p.add_argument("dirs", nargs="+", metavar="DIR", help="sweep folder(s)")
-    p.add_argument("--format", choices=("markdown", "csv", "html"), default="markdown")
+    p.add_argument("--format", choices=("markdown", "csv", "html"), default="markdown",
+                   help="markdown (default; colours as emoji), csv (one row per cell) or html "
+                        "(coloured cells; 'physherd report DIR' makes a whole page)")
     p.add_argument("--compare", action="store_true",
                    help="one markdown table with the groups (e.g. assignments) side by side")
     p.add_argument("--paper-failures", action="store_true",
