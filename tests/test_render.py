@@ -294,3 +294,90 @@ def test_video_failing_mid_run_keeps_the_results(tmp_path, capsys, monkeypatch):
     assert "No space left on device" in err and "results are saved" in err
     assert (out / "metrics.json").is_file() and (out / "trajectory.npz").is_file()
     assert not v.exists() and not list(tmp_path.glob(".v.*"))
+
+
+def _frames_with_cameras(run, settings):
+    renderer = VideoRenderer(run.scenario, run.evader_models, settings, FrameList())
+    seen = []
+    draw = renderer.drawer.draw
+
+    def spy(inst, history):
+        frame = draw(inst, history)
+        seen.append((renderer.drawer.camera, inst, dict(renderer.drawer.off_view)))
+        return frame
+
+    renderer.drawer.draw = spy
+    for k in range(len(run)):
+        renderer.feed(run.instant(k))
+    renderer.close()
+    return renderer.drawer, seen
+
+
+@pytest.fixture(scope="module")
+def packed_run(tmp_path_factory):
+    # the herd packs within a few metres while the herders stay ~20 m away
+    out = tmp_path_factory.mktemp("packed")
+    s = Scenario().replace({"herd.count": 50, "herders.count": 4, "duration": 60.0,
+                            "backend": "kinematic"})
+    run_to_folder(s, out, record_every=5)
+    return load_run(out)
+
+
+def test_follow_camera_keeps_the_herd_150_px_across(packed_run):
+    from physherd.render.camera import herd_box
+
+    settings = VideoSettings(size=(1280, 720), speed=2.0)
+    drawer, seen = _frames_with_cameras(packed_run, settings)
+    x0, y0, vw, vh = drawer.viewport
+    sizes, zoomed = [], 0
+    for cam, inst, off in seen:
+        lo, hi = herd_box(inst.evaders)
+        a, b = cam.to_pixel(lo), cam.to_pixel(hi)
+        size = max(abs(b[0] - a[0]), abs(b[1] - a[1]))
+        sizes.append(size)
+        # the herd box is whole in view, and readable unless it fills the view
+        for p in (a, b):
+            assert x0 <= p[0] <= x0 + vw and y0 <= p[1] <= y0 + vh
+        assert size >= 150 or size >= 0.8 * min(vw, vh) * (1 - 2 * 0.08)
+        zoomed += off["herders"] > 0
+    # late in the run the herd is packed: the camera zoomed past the herders
+    assert min(sizes) >= 150 and zoomed > 0
+
+
+@pytest.mark.parametrize("camera", ["follow", "fit"])
+def test_nothing_is_cut_at_the_edge(packed_run, camera):
+    # every herder symbol is whole in the view, or replaced by an edge marker
+    settings = VideoSettings(size=(640, 360), speed=4.0, camera=camera)
+    drawer, seen = _frames_with_cameras(packed_run, settings)
+    lo, hi = inner_box(drawer.viewport, drawer.r_herder + 8 * drawer.ui)
+    r = drawer.r_herder
+    x0, y0, vw, vh = drawer.viewport
+    for cam, inst, off in seen:
+        px = cam.to_pixel(inst.herders)
+        inside = np.all((px >= lo) & (px <= hi), axis=1)
+        assert np.all(px[inside] - r >= [x0, y0]) and np.all(px[inside] + r <= [x0 + vw, y0 + vh])
+        assert off["herders"] == int(np.count_nonzero(~inside))
+
+
+def test_arena_walls_are_drawn():
+    from physherd.render.frame import FrameDrawer
+    from physherd.render.history import History
+
+    arena = [[-100.0, -80.0], [100.0, -80.0], [100.0, 80.0], [-100.0, 80.0]]
+    s = Scenario().replace({"herd.count": 20, "physics.arena": arena})
+    settings = VideoSettings(size=(640, 360), camera="fit")
+    drawer = FrameDrawer(s, np.zeros(20, dtype=int), settings)
+    rng = np.random.default_rng(0)
+    z = np.zeros(0, dtype=np.intp)
+    inst = Instant(0.0, rng.normal(20.0, 5.0, (20, 2)), np.array([[0.0, 60.0]] * 4),
+                   np.array([-35.0, -35.0]), z, z, np.zeros((0, 2)), z)
+    history = History(s, 0.0)
+    history.add(inst)
+    frame = drawer.draw(inst, history)
+    wall = np.array(style.bgr(style.WALL))
+    for a, b in zip(arena, arena[1:] + arena[:1]):
+        x, y = np.rint(drawer.camera.to_pixel(0.5 * (np.array(a) + np.array(b)))).astype(int)
+        assert np.abs(frame[y, x].astype(int) - wall).max() < 30, (a, b, frame[y, x])
+    # the kinematic world has no walls: none drawn
+    k = FrameDrawer(s.replace({"backend": "kinematic"}), np.zeros(20, dtype=int), settings)
+    assert k.walls == []

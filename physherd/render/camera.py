@@ -17,7 +17,8 @@ import numpy as np
 from ..reference import PaperReference
 from ..scenario import Scenario
 
-__all__ = ["Camera", "fit_camera", "wall_lines", "scene_bounds", "herd_box", "FollowCamera",
+__all__ = ["Camera", "fit_camera", "wall_lines", "scene_bounds", "herd_box",
+           "nearest_wall_points", "FollowCamera",
            "SUBPIXEL_BITS"]
 
 #: Fractional bits of the fixed-point pixel coordinates passed to OpenCV.
@@ -126,6 +127,20 @@ def scene_bounds(scenario: Scenario, samples: int = 400) -> tuple[np.ndarray, np
     return pts.min(axis=0), pts.max(axis=0)
 
 
+def nearest_wall_points(walls: list[np.ndarray], point: np.ndarray) -> np.ndarray:
+    """The point of each wall segment nearest to ``point`` [m], shape (S, 2).
+
+    With ``a``, ``b`` a segment's ends: ``a + clip(((p - a) . (b - a)) / |b - a|^2, 0, 1) (b - a)``.
+    """
+    if not walls:
+        return np.zeros((0, 2))
+    seg = np.concatenate([np.stack([w[:-1], w[1:]], axis=1) for w in walls])
+    a, d = seg[:, 0], seg[:, 1] - seg[:, 0]
+    u = np.einsum("ij,ij->i", np.asarray(point) - a, d) / np.maximum(np.einsum("ij,ij->i", d, d),
+                                                                        1e-12)
+    return a + np.clip(u, 0.0, 1.0)[:, None] * d
+
+
 def herd_box(evaders: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The box around the central 90 % of the evaders per axis (escaped ones left out) [m]."""
     return np.percentile(evaders, 5.0, axis=0), np.percentile(evaders, 95.0, axis=0)
@@ -136,7 +151,7 @@ class FollowCamera:
 
     The herd is the box around the central 90 % of the evaders
     (:func:`herd_box`).  Each frame aims at the box around the herd, the
-    herders and x*, unless that would draw the herd smaller than
+    herders, x* and the walls within ``wall_reach`` of the herd, unless that would draw the herd smaller than
     ``herd_pixels`` across: then the view zooms in until the herd is
     ``herd_pixels`` across (or fills the view, if it is that spread out) and
     the herders left outside are drawn as edge markers by the frame.  The
@@ -156,12 +171,19 @@ class FollowCamera:
         Smallest size of the herd box's longer side [pixels].
     margin : float
         Free border around what is framed, as a fraction of the viewport.
+    walls : list of ndarray, optional
+        The walls as polylines [m] (:func:`wall_lines`).
+    wall_reach : float
+        Walls nearer than this to the herd box's centre are framed too [m].
     """
 
     def __init__(self, viewport: tuple[int, int, int, int], min_span: float = 12.0,
                  smoothing: float = 0.15, herd_pixels: float = 160.0,
-                 margin: float = 0.08) -> None:
+                 margin: float = 0.08, walls: list[np.ndarray] | None = None,
+                 wall_reach: float = 35.0) -> None:
         self.viewport = viewport
+        self.walls = list(walls or [])
+        self.wall_reach = wall_reach
         self.min_span = min_span
         self.smoothing = smoothing
         self.herd_pixels = herd_pixels
@@ -195,6 +217,10 @@ class FollowCamera:
         pts = [lo_h[None], hi_h[None], herders]
         if reference is not None:
             pts.append(np.asarray(reference, dtype=float)[None])
+        near = nearest_wall_points(self.walls, 0.5 * (lo_h + hi_h))
+        if len(near):
+            dist = np.linalg.norm(near - 0.5 * (lo_h + hi_h), axis=1)
+            pts.append(near[dist < self.wall_reach])
         allp = np.vstack(pts)
         full = fit_camera(allp.min(axis=0), allp.max(axis=0), self.viewport, self.margin)
         smallest, largest = self._limits(lo_h, hi_h)

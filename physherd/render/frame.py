@@ -131,7 +131,7 @@ class FrameDrawer:
         self.size_herder = phys.herder_radius if phys is not None else 0.0
         self.size_wall = phys.wall_thickness if phys is not None else 0.0
         self.camera = fit_camera(*scene_bounds(scenario), self.viewport)
-        self._follow = (FollowCamera(self.viewport, herd_pixels=160.0 * ui)
+        self._follow = (FollowCamera(self.viewport, herd_pixels=160.0 * ui, walls=self.walls)
                         if settings.camera == "follow" else None)
         self.off_view = {"herders": 0, "evaders": 0}
         self._background_for: Camera | None = None
