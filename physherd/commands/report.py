@@ -8,6 +8,7 @@ __all__ = ["register", "cmd_report"]
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``report`` subcommand to ``sub``."""
     p = sub.add_parser("report", help="one HTML page for a run or a sweep folder",
                        description="Write one self-contained HTML page: for a run folder "
                                    "('physherd run --out DIR') its scenario, metrics beside "
@@ -23,6 +24,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_report(args: argparse.Namespace) -> int:
+    """Write the page of ``args.dir``; returns the exit code."""
     from ..report import write_report
 
     page = write_report(args.dir, args.out, args.video)
