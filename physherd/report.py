@@ -88,7 +88,7 @@ def chi_series(evaders: np.ndarray, reference: np.ndarray, radius: float) -> np.
     radius : float
     """
     d = np.linalg.norm(evaders - reference[:, None, :], axis=-1)
-    return np.mean(d <= radius, axis=1)
+    return np.asarray(np.mean(d <= radius, axis=1), dtype=float)
 
 
 def L_mu_series(t: np.ndarray, evaders: np.ndarray, reference: np.ndarray,
@@ -334,5 +334,8 @@ def write_report(folder: str | Path, out: str | Path | None = None,
         if video:
             raise ConfigError("--video is for a run's report, not a sweep's")
         text = sweep_report(root, page)
-    atomic_write(page, lambda fh: fh.write(text.encode("utf-8")))
+    def write(fh: Any) -> None:
+        fh.write(text.encode("utf-8"))
+
+    atomic_write(page, write)
     return page

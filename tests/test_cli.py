@@ -136,3 +136,14 @@ def test_progress_bar_starts_without_nan():
     bar.update(100)
     text = out.getvalue()
     assert "nan" not in text and "ETA    - s" in text and " 50% ETA" in text
+
+
+def test_sweep_dry_run_states_the_grid(tmp_path, capsys):
+    from physherd.cli import main
+
+    assert main(["sweep", "--out", str(tmp_path / "s"), "--dry-run"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[0].startswith("physherd sweep: 60 runs")
+    assert out[1].startswith("grid: models inverse,exponential,mix x evaders 10,50,100,200,300 "
+                             "x herders 3,4,5,6 x seeds 0")
+    assert len(out) == 2 + 60

@@ -44,7 +44,7 @@ def check_video_flags(args: argparse.Namespace) -> None:
         raise ConfigError(f"{', '.join(given)} {what}: add --video PATH.mp4")
 
 
-def video_settings_from_args(args: argparse.Namespace) -> "VideoSettings":
+def video_settings_from_args(args: argparse.Namespace) -> VideoSettings:
     """The :class:`~physherd.render.settings.VideoSettings` the flags describe."""
     from ..render.settings import VideoSettings, parse_size
 
@@ -82,19 +82,24 @@ def _fractions(text: str) -> list[float]:
                           f"got {text!r}") from None
 
 
-def _write_stills(run: Any, settings: "VideoSettings", fractions: list[float],
+def _write_stills(run: Any, settings: VideoSettings, fractions: list[float],
                   prefix: str) -> None:
     import cv2
 
     from ..io import atomic_write
     from ..render.renderer import render_stills
 
-    for f, (t, img) in zip(fractions, render_stills(run, settings, fractions)):
+    for f, (t, img) in zip(fractions, render_stills(run, settings, fractions), strict=True):
         path = f"{prefix}_{int(round(100 * f)):03d}.png"
         ok, data = cv2.imencode(".png", img)
         if not ok:  # pragma: no cover - OpenCV always encodes PNG
             raise ConfigError(f"cannot encode {path}")
-        atomic_write(path, lambda fh, data=data: fh.write(data.tobytes()))
+        blob = data.tobytes()
+
+        def write(fh: Any, blob: bytes = blob) -> None:
+            fh.write(blob)
+
+        atomic_write(path, write)
         print(f"wrote {path} (t = {t:g} s, {100 * f:g}% of the run)")
 
 
@@ -107,7 +112,7 @@ def cmd_render(args: argparse.Namespace) -> int:
                           "and/or --stills")
     if not args.stills:
         check_video_flags(args)
-    settings = video_settings_from_args(args) if args.video or args.stills else None
+    settings = video_settings_from_args(args)
     fractions = _fractions(args.at)
     for flag, path in (("--figure", args.figure), ("--assignment-figure", args.assignment_figure)):
         if path and not str(path).lower().endswith(".png"):

@@ -129,9 +129,9 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         f"in {out}/")
     if args.dry_run:
         say(f"grid: models {args.models} x evaders {args.evaders_list} x herders "
-            f"{args.herders_list} x seeds {args.seeds}; backend "
-            f"{args.backends or base.backend}, assignment {args.assignments}")
-    if args.dry_run:
+            f"{args.herders_list} x seeds {args.seeds}; world {args.backends or 'as the scenario'}"
+            f", controller {args.controllers or 'as the scenario'}, assignment "
+            f"{args.assignments}")
         for t in todo:
             print(t.name)
         return 0

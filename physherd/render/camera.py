@@ -138,7 +138,7 @@ def nearest_wall_points(walls: list[np.ndarray], point: np.ndarray) -> np.ndarra
     a, d = seg[:, 0], seg[:, 1] - seg[:, 0]
     u = np.einsum("ij,ij->i", np.asarray(point) - a, d) / np.maximum(np.einsum("ij,ij->i", d, d),
                                                                         1e-12)
-    return a + np.clip(u, 0.0, 1.0)[:, None] * d
+    return np.asarray(a + np.clip(u, 0.0, 1.0)[:, None] * d, dtype=float)
 
 
 def herd_box(evaders: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -117,7 +117,7 @@ def _evaders(ax: Any, x: np.ndarray, models: np.ndarray, final: bool, s: float =
 def _assignment_marks(ax: Any, inst: Instant) -> None:
     """Clusters in colour: squares for the controlled evaders, stars for the other hull vertices."""
     controlled = set(inst.controlled.tolist())
-    for j, label in zip(inst.hull.tolist(), inst.labels.tolist()):
+    for j, label in zip(inst.hull.tolist(), inst.labels.tolist(), strict=True):
         c = style.rgb01(style.cluster_colour(label))
         x, y = inst.evaders[j]
         if j in controlled:
@@ -337,7 +337,7 @@ def assignment_figure(run: SavedRun, path: str | Path, time: float = 0.0) -> flo
     axes = fig.subplots(2, 2).ravel()
     titles = ("(a) configuration", f"(b) convex hull{note}", f"(c) clusters{note}",
               f"(d) assignment{note}")
-    for k, (ax, title) in enumerate(zip(axes, titles)):
+    for k, (ax, title) in enumerate(zip(axes, titles, strict=True)):
         c, half = whole if k == 0 else herd
         ax.set_title(title, fontsize=10)
         ax.plot(u[:, 0], u[:, 1], **MARKS["herder"])

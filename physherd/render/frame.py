@@ -19,15 +19,14 @@ grid, scale bar and legend are drawn once and copied into each frame.
 from __future__ import annotations
 
 import math
-from typing import Any
+from collections.abc import Callable
 
 import cv2
 import numpy as np
 
 from ..scenario import Scenario
 from . import style
-from .camera import (SUBPIXEL_BITS, Camera, FollowCamera, fit_camera, scene_bounds,
-                     wall_lines)
+from .camera import SUBPIXEL_BITS, Camera, FollowCamera, fit_camera, scene_bounds, wall_lines
 from .history import History
 from .instant import Instant
 from .settings import VideoSettings
@@ -38,6 +37,11 @@ _AA = cv2.LINE_AA
 _SHIFT = SUBPIXEL_BITS
 _ONE = 1 << SUBPIXEL_BITS
 _FONT = cv2.FONT_HERSHEY_SIMPLEX
+_Colour = tuple[int, int, int]
+#: A pixel point, (x, y).
+_Point = tuple[float, float] | np.ndarray
+#: Draws a legend symbol at a pixel point of an image.
+_Draw = Callable[[np.ndarray, _Point], None]
 
 
 def nice_length(target: float) -> float:
@@ -178,7 +182,7 @@ class FrameDrawer:
                       _c(style.WALL), width, _AA, _SHIFT)
 
     @staticmethod
-    def _fx(p: tuple[float, float]) -> tuple[int, int]:
+    def _fx(p: _Point) -> tuple[int, int]:
         return (int(round(p[0] * _ONE)), int(round(p[1] * _ONE)))
 
     def _draw_panel(self, width: int, height: int) -> np.ndarray:
@@ -203,25 +207,33 @@ class FrameDrawer:
         self._draw_legend(img, x, y + self.line)
         return img
 
-    def _legend_rows(self) -> list[tuple[Any, str]]:
+    def _legend_rows(self) -> list[tuple[_Draw, str]]:
         """``(draw(img, point), label)`` for each legend row."""
         present = sorted(set(self.models.tolist())) or [0]
         first = style.model_colour(present[0])
         c0 = style.cluster_colour(0)
-        rows: list[tuple[Any, str]] = [
-            (lambda img, p, m=m: self._evader(img, p, style.model_colour(m)),
-             f"{style.model_label(m)} evader") for m in present]
+
+        def evader(m: int) -> _Draw:
+            return lambda img, p: self._evader(img, p, style.model_colour(m))
+
+        def controlled(img: np.ndarray, p: _Point) -> None:
+            self._evader(img, p, first)
+            self._controlled(img, p, c0)
+
+        def vertex(img: np.ndarray, p: _Point) -> None:
+            self._evader(img, p, first)
+            self._hull_vertex(img, p, c0)
+
+        rows: list[tuple[_Draw, str]] = [(evader(m), f"{style.model_label(m)} evader")
+                                         for m in present]
         rows += [
-            (lambda img, p: (self._evader(img, p, first), self._controlled(img, p, c0)),
-             "controlled evader"),
-            (lambda img, p: (self._evader(img, p, first), self._hull_vertex(img, p, c0)),
-             "other hull vertex"),
+            (controlled, "controlled evader"), (vertex, "other hull vertex"),
             (lambda img, p: self._centre(img, p, c0), "KMeans centre"),
             (lambda img, p: self._dash(img, p, style.HULL, 1.5), "convex hull"),
             (lambda img, p: self._herder(img, p, np.array([1.0, 0.0])), "herder (heading)"),
             (lambda img, p: self._edge_arrow(img, p, np.array([1.0, 0.0]), style.HERDER),
              "off view: herder, dist. to x_c"),
-            (lambda img, p: self._reference(img, p), "reference x* and path"),
+            (self._reference, "reference x* and path"),
         ]
         if self.walls:
             rows.append((lambda img, p: self._dash(img, p, style.WALL, 3.0), "wall"))
@@ -236,7 +248,8 @@ class FrameDrawer:
             y += self.line
         self._text(img, f"trails: last {self.settings.trail:g} s", x, y + 0.2 * self.line)
 
-    def _dash(self, img: np.ndarray, p: tuple[float, float], colour, width: float) -> None:
+    def _dash(self, img: np.ndarray, p: _Point, colour: _Colour, width: float) -> None:
+        """A short horizontal line centred on ``p``."""
         cv2.line(img, self._fx((p[0] - 10 * self.tu, p[1])), self._fx((p[0] + 10 * self.tu, p[1])),
                  _c(colour), max(1, int(round(width * self.tu))), _AA, _SHIFT)
 
@@ -250,21 +263,21 @@ class FrameDrawer:
         cv2.putText(img, text, (int(x), int(y)), _FONT, scale, _c(style.TEXT), self.thick, _AA)
 
     # ---------------------------------------------------------------- symbols
-    def _evader(self, img: np.ndarray, p: tuple[float, float], colour) -> None:
+    def _evader(self, img: np.ndarray, p: _Point, colour: _Colour) -> None:
         cv2.circle(img, self._fx(p), int(round(self.r_evader * _ONE)), _c(colour), -1, _AA, _SHIFT)
 
-    def _controlled(self, img: np.ndarray, p: tuple[float, float], colour,
+    def _controlled(self, img: np.ndarray, p: _Point, colour: _Colour,
                     grow: float = 0.0) -> None:
         a = self.r_evader + grow + 3.0 * self.ui
         cv2.rectangle(img, self._fx((p[0] - a, p[1] - a)), self._fx((p[0] + a, p[1] + a)),
                       _c(colour), max(1, int(round(2 * self.ui))), _AA, _SHIFT)
 
-    def _hull_vertex(self, img: np.ndarray, p: tuple[float, float], colour,
+    def _hull_vertex(self, img: np.ndarray, p: _Point, colour: _Colour,
                      grow: float = 0.0) -> None:
         cv2.circle(img, self._fx(p), int(round((self.r_evader + grow + 2.0 * self.ui) * _ONE)),
                    _c(colour), max(1, int(round(1.5 * self.ui))), _AA, _SHIFT)
 
-    def _centre(self, img: np.ndarray, p: tuple[float, float], colour) -> None:
+    def _centre(self, img: np.ndarray, p: _Point, colour: _Colour) -> None:
         a = 5.0 * self.ui
         t = max(1, int(round(2 * self.ui)))
         cv2.line(img, self._fx((p[0] - a, p[1] - a)), self._fx((p[0] + a, p[1] + a)), _c(colour),
@@ -272,7 +285,7 @@ class FrameDrawer:
         cv2.line(img, self._fx((p[0] - a, p[1] + a)), self._fx((p[0] + a, p[1] - a)), _c(colour),
                  t, _AA, _SHIFT)
 
-    def _herder(self, img: np.ndarray, p: tuple[float, float], heading: np.ndarray | None,
+    def _herder(self, img: np.ndarray, p: _Point, heading: np.ndarray | None,
                 radius: float | None = None) -> None:
         r = self.r_herder if radius is None else radius
         if heading is not None and np.all(np.isfinite(heading)):
@@ -288,7 +301,7 @@ class FrameDrawer:
         cv2.circle(img, self._fx(p), int(round(r * _ONE)), _c(style.HERDER_EDGE),
                    max(1, int(round(1.5 * self.ui))), _AA, _SHIFT)
 
-    def _reference(self, img: np.ndarray, p: tuple[float, float]) -> None:
+    def _reference(self, img: np.ndarray, p: _Point) -> None:
         a = 9.0 * self.ui
         t = max(1, int(round(2 * self.ui)))
         col = _c(style.REFERENCE)
@@ -296,8 +309,8 @@ class FrameDrawer:
         cv2.line(img, self._fx((p[0] - a, p[1])), self._fx((p[0] + a, p[1])), col, t, _AA, _SHIFT)
         cv2.line(img, self._fx((p[0], p[1] - a)), self._fx((p[0], p[1] + a)), col, t, _AA, _SHIFT)
 
-    def _edge_arrow(self, img: np.ndarray, p: tuple[float, float], direction: np.ndarray,
-                    colour) -> None:
+    def _edge_arrow(self, img: np.ndarray, p: _Point, direction: np.ndarray,
+                    colour: _Colour) -> None:
         """A triangle at ``p`` pointing along ``direction`` (pixels, y down): something off view."""
         d = np.asarray(direction, dtype=float)
         d = d / max(float(np.linalg.norm(d)), 1e-12)
@@ -359,7 +372,7 @@ class FrameDrawer:
                           max(1, int(round(1.5 * self.ui))), _AA, _SHIFT)
         ev = cam.to_pixel(inst.evaders)
         centres = cam.to_pixel(inst.centres)
-        for j, label in zip(inst.hull.tolist(), inst.labels.tolist()):
+        for j, label in zip(inst.hull.tolist(), inst.labels.tolist(), strict=True):
             if label < len(centres):
                 cv2.line(img, self._fx(centres[label]), self._fx(ev[j]),
                          _c(style.cluster_colour(label)), 1, _AA, _SHIFT)
@@ -377,7 +390,7 @@ class FrameDrawer:
         rad = int(round(r * _ONE))
         ring = int(round(self.r_evader * _ONE))
         fixed = np.rint(px * _ONE).astype(np.int64).tolist()
-        for (x, y), model, off in zip(fixed, self.models.tolist(), out.tolist()):
+        for (x, y), model, off in zip(fixed, self.models.tolist(), out.tolist(), strict=True):
             if off:
                 cv2.circle(img, (x, y), ring, colours[model], max(1, int(round(1.5 * self.ui))),
                            _AA, _SHIFT)
@@ -389,7 +402,7 @@ class FrameDrawer:
         ev = cam.to_pixel(inst.evaders)
         grow = self._evader_radius(cam) - self.r_evader
         controlled = set(inst.controlled.tolist())
-        for j, label in zip(inst.hull.tolist(), inst.labels.tolist()):
+        for j, label in zip(inst.hull.tolist(), inst.labels.tolist(), strict=True):
             colour = style.cluster_colour(label)
             if j in controlled:
                 self._controlled(img, ev[j], colour, grow)
@@ -423,7 +436,7 @@ class FrameDrawer:
                 self._herder(img, p[i], None if heading is None else heading[i], r)
 
     def _off_view_marker(self, img: np.ndarray, p: np.ndarray, direction: np.ndarray,
-                         colour, label: str) -> None:
+                         colour: _Colour, label: str) -> None:
         """An edge arrow towards something off view, labelled on the inside of the view."""
         self._edge_arrow(img, p, direction, colour)
         d = direction / max(float(np.linalg.norm(direction)), 1e-12)
