@@ -180,7 +180,7 @@ class FollowCamera:
     def __init__(self, viewport: tuple[int, int, int, int], min_span: float = 12.0,
                  smoothing: float = 0.15, herd_pixels: float = 160.0,
                  margin: float = 0.08, walls: list[np.ndarray] | None = None,
-                 wall_reach: float = 35.0) -> None:
+                 wall_reach: float = 45.0) -> None:
         self.viewport = viewport
         self.walls = list(walls or [])
         self.wall_reach = wall_reach
@@ -201,38 +201,54 @@ class FollowCamera:
 
     def _centre_range(self, lo_h: np.ndarray, hi_h: np.ndarray,
                       scale: float) -> tuple[np.ndarray, np.ndarray]:
-        """The view centres [m] that keep the herd box in view at ``scale``."""
+        """The view centres [m] that keep the box ``[lo_h, hi_h]`` in view at ``scale``."""
         _, _, w, h = self.viewport
         half = 0.5 * (1.0 - 2.0 * self.margin) * np.array([w, h]) / scale
-        lo_c, hi_c = hi_h - half, lo_h + half
+        lo_c, hi_c = np.asarray(hi_h - half, dtype=float), np.asarray(lo_h + half, dtype=float)
         mid = 0.5 * (lo_h + hi_h)
         bad = lo_c > hi_c
         lo_c[bad] = hi_c[bad] = mid[bad]
         return lo_c, hi_c
 
-    def update(self, evaders: np.ndarray, herders: np.ndarray,
-               reference: np.ndarray | None = None) -> Camera:
-        """The camera for the next frame, given the positions it shows."""
-        lo_h, hi_h = herd_box(evaders)
-        pts = [lo_h[None], hi_h[None], herders]
+    def _context(self, lo_h: np.ndarray, hi_h: np.ndarray,
+                 reference: np.ndarray | None) -> np.ndarray:
+        """The herd box's corners, x* and the nearest points of the walls within reach."""
+        pts = [lo_h[None], hi_h[None]]
         if reference is not None:
             pts.append(np.asarray(reference, dtype=float)[None])
-        near = nearest_wall_points(self.walls, 0.5 * (lo_h + hi_h))
+        mid = 0.5 * (lo_h + hi_h)
+        near = nearest_wall_points(self.walls, mid)
         if len(near):
-            dist = np.linalg.norm(near - 0.5 * (lo_h + hi_h), axis=1)
-            pts.append(near[dist < self.wall_reach])
-        allp = np.vstack(pts)
+            pts.append(near[np.linalg.norm(near - mid, axis=1) < self.wall_reach])
+        return np.vstack(pts)
+
+    def _clamp(self, centre: np.ndarray, scale: float, boxes: list[np.ndarray]) -> np.ndarray:
+        """``centre`` moved just enough to keep each box in view, the last one first."""
+        for pts in boxes:
+            lo_c, hi_c = self._centre_range(pts.min(axis=0), pts.max(axis=0), scale)
+            centre = np.clip(centre, lo_c, hi_c)
+        return centre
+
+    def update(self, evaders: np.ndarray, herders: np.ndarray,
+               reference: np.ndarray | None = None) -> Camera:
+        """The camera for the next frame, given the positions it shows.
+
+        What must stay in view comes first: the herd box, then x* and the walls
+        near the herd, then the herders (where the scale leaves room for them).
+        """
+        lo_h, hi_h = herd_box(evaders)
+        context = self._context(lo_h, hi_h, reference)
+        allp = np.vstack([context, herders])
         full = fit_camera(allp.min(axis=0), allp.max(axis=0), self.viewport, self.margin)
         smallest, largest = self._limits(lo_h, hi_h)
+        boxes = [context, np.vstack([lo_h, hi_h])]
         scale = float(np.clip(full.scale, smallest, largest))
-        lo_c, hi_c = self._centre_range(lo_h, hi_h, scale)
-        centre = np.clip(np.asarray(full.center), lo_c, hi_c)
+        centre = self._clamp(np.asarray(full.center), scale, boxes)
         if self.camera is not None:
             a, old = self.smoothing, self.camera
             centre = (1 - a) * np.asarray(old.center) + a * centre
             scale = float(np.exp((1 - a) * np.log(old.scale) + a * np.log(scale)))
             scale = float(np.clip(scale, smallest, largest))
-            lo_c, hi_c = self._centre_range(lo_h, hi_h, scale)
-            centre = np.clip(centre, lo_c, hi_c)
+            centre = self._clamp(centre, scale, boxes)
         self.camera = Camera((float(centre[0]), float(centre[1])), scale, self.viewport)
         return self.camera

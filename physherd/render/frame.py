@@ -462,7 +462,8 @@ class FrameDrawer:
         off = self.off_view
         lines = [f"t = {inst.t:7.1f} s", lmu, lmu2, f"|x_c - x*| = {s['error']:.3g} m", far]
         if off["herders"] or off["evaders"]:
-            lines.append(f"off view: {off['herders']} herders, {off['evaders']} evaders")
+            h, e = off["herders"], off["evaders"]
+            lines.append(f"off view: {h} herder{'s' * (h != 1)}, {e} evader{'s' * (e != 1)}")
         for text in lines:
             self._text(panel, text, x, y)
             y += self.line

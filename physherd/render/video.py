@@ -100,7 +100,7 @@ class _AvWriter:
         self.stream = self.container.add_stream("libx264", rate=rate)
         self.stream.width, self.stream.height = size
         self.stream.pix_fmt = "yuv420p"
-        self.stream.options = {"crf": str(crf), "preset": "faster"}
+        self.stream.options = {"crf": str(crf), "preset": "veryfast"}
 
     def write(self, frame: np.ndarray) -> None:
         vf = self.av.VideoFrame.from_ndarray(frame, format="bgr24")
