@@ -95,7 +95,7 @@ def test_herder_pixel_has_herder_colour(saved_run, tmp_path, camera):
     checked = 0
     # herders whose symbol fits whole in the view (the others are edge markers)
     lo, hi = inner_box(renderer.drawer.viewport, renderer.drawer.r_herder + 8 * renderer.drawer.ui)
-    for frame, (cam, inst) in zip(sink.frames[::2], cams[::2]):
+    for frame, (cam, inst) in zip(sink.frames, cams):
         px = np.rint(cam.to_pixel(inst.herders)).astype(int)
         inside = np.all((px > lo + 1) & (px < hi - 1), axis=1)
         for x, y in px[inside]:
