@@ -201,7 +201,7 @@ def _figures_html(run: Any) -> list[str]:
         assignment_figure(run, asg, 0.0)
         for path, alt, width in ((traj, "trajectories", 1500),
                                  (asg, "dynamic assignment at t = 0 s", 820)):
-            out.append(f'<p><img alt="{alt}" style="max-width:{width}px" '
+            out.append(f'<p><img alt="{alt}" style="width:100%;max-width:{width}px" '
                        f'src="{_png_uri(path.read_bytes())}"></p>')
     return out
 
