@@ -584,7 +584,7 @@ CASES: tuple[BadInput, ...] = (
     _toml('"herd.count" = 3\n', "key 'herd.count' is quoted, so its dot does not make a section"),
     _fs(f"{_RUN} --out loop", "cannot create output folder loop: it is a symbolic link: Too many "
         "levels of symbolic links", files=(("loop", _LOOP),)),
-    _fs(f"{_RUN} --out out --video v.mp4", "OpenCV cannot write an mp4v video of 1280x720 at 25 "
+    _fs(f"{_RUN} --out out --video v.mp4 --codec mp4v", "OpenCV cannot write an mp4v video of 1280x720 at 25 "
         "fps to v.mp4; check --size and --fps; the run's results are saved in out/",
         fault="OpenCV refuses the video", absent=("*.mp4", ".*.mp4")),
     # -- files left behind or mismatched
@@ -666,6 +666,13 @@ CASES: tuple[BadInput, ...] = (
          "", ("inverse_m5_n4_seed0_kinematic/metrics.json",
               Derived("nested 100,000 deep", lambda p: p.write_text(_DEEP))),
          code=1, absent=(".*.tmp-*",)),
+    _run("report . --out r.html", "metrics.json: expected a JSON object, got list",
+         _metrics("a JSON list", lambda: "[1, 2]"), absent=("r.html", ".*.tmp")),
+    _run("report . --out r.html", "metrics.json: nested more than 32 levels deep",
+         _metrics("nested 100,000 deep", lambda: _DEEP), absent=("r.html", ".*.tmp")),
+    _run("report . --out r.html", "metrics.json holds no scenario",
+         _metrics("a run without its scenario", lambda: _foreign(scenario=None)),
+         absent=("r.html", ".*.tmp")),
     # -- physherd table on odd folders
     _run("table .", "no complete runs (metrics.json) under . (1 left out; first: "
          "metrics.json: no scenario)", _metrics("a run without its scenario",
