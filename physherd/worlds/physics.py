@@ -345,13 +345,11 @@ class PhysicsWorld(World):
     def _contacts(self, sample: bool = True) -> None:
         """Contact statistics of the last sub-step from pymunk's arbiters.
 
-        pymunk computes a contact's distance (negative: overlap) from the two
-        bodies' positions after the step's position update, which are the
-        positions the step ends with (the contact solver changes velocities
-        only), so the penetration and distance-ratio statistics are those of
-        the bodies' positions after every sub-step (a test recomputes them
-        from the positions).  ``sample=False`` (the settled initial state)
-        updates only those two, not the per-sub-step counts.
+        pymunk computes a contact's distance (< 0: overlap) from the positions
+        the step ends with (its solver changes only velocities), so penetration
+        and distance ratio are those of the positions after every sub-step
+        (tests/test_penetration.py).  ``sample=False`` (the settled initial
+        state) updates only those two, not the per-sub-step counts.
 
         Herders and walls are told apart by body id (a binary search in the n
         herder ids; a comparison with the static body's), herders only while
