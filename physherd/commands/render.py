@@ -118,7 +118,7 @@ def cmd_render(args: argparse.Namespace) -> int:
         if path and not str(path).lower().endswith(".png"):
             raise ConfigError(f"{flag} path {path} must end in .png")
     run = load_run(args.dir)
-    if settings is not None:
+    if args.video:
         from ..render.renderer import render_run
         from ..render.settings import check_frames
         from ..render.video import open_video
