@@ -28,6 +28,7 @@ from .errors import ConfigError
 
 __all__ = [
     "HERD_MODELS",
+    "INTERACTION_BACKENDS",
     "BACKENDS",
     "HerdSpec",
     "HerderSpec",
@@ -41,6 +42,8 @@ __all__ = [
 ]
 
 HERD_MODELS = ("inverse", "exponential", "mix")
+#: Backends of the evader-evader repulsion (``herd.interactions``).
+INTERACTION_BACKENDS = ("auto", "numpy", "compiled", "fmm")
 BACKENDS = ("physics", "kinematic")
 CONTROLLER_MODELS = ("reduced", "full")
 ROBOT_MODELS = ("holonomic", "unicycle")
@@ -142,6 +145,11 @@ class HerdSpec:
         (keeps coincident points finite; far below any physical distance).
     mix_probability : float
         Probability that an evader of a mixed herd is Exponential.
+    interactions : {"auto", "numpy", "compiled", "fmm"}
+        Backend of the evader-evader repulsion sum
+        (:mod:`physherd.evaders.interaction`): ``auto`` is the exact numpy
+        sum up to 1,000 evaders (bit for bit), then a compiled exact sum, then
+        the fast multipole method from 20,000 on.
     """
 
     model: str = "inverse"
@@ -158,9 +166,12 @@ class HerdSpec:
     spread: float = 0.0
     min_distance: float = 1e-3
     mix_probability: float = 0.5
+    interactions: str = "auto"
 
     def __post_init__(self) -> None:
         _set(self, "model", _choice("herd.model", self.model, HERD_MODELS))
+        _set(self, "interactions", _choice("herd.interactions", self.interactions,
+                                           INTERACTION_BACKENDS))
         _set(self, "count", _integer("herd.count", self.count, minimum=1))
         _set(self, "mean", _point("herd.mean", self.mean))
         _set(self, "std", _finite("herd.std", self.std, nonneg=True))

@@ -266,6 +266,7 @@ class Simulation:
             "complete": complete,
             "wall_seconds": time.perf_counter() - start,
             "backend": s.backend,
+            "interactions": self.herd.interactions,
             **self.world.stats(),
         })
         if error:

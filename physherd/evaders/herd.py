@@ -15,7 +15,7 @@ import numpy as np
 from ..scenario import HerdSpec
 from .base import HerderRepulsion
 from .exponential import Exponential
-from .interaction import interaction_velocity
+from .interaction import repulsion_velocity, resolve_interactions
 from .inverse import Inverse
 
 __all__ = ["MODELS", "Herd", "build_herd"]
@@ -40,12 +40,15 @@ class Herd:
         Evader-evader repulsion gain g_j = gamma theta_j [m^2/s].
     min_distance : float
         Distance clamp of every repulsion term [m].
+    interactions : {"numpy", "compiled", "fmm"}
+        Backend of the evader-evader sum (:func:`resolve_interactions`).
     """
 
     model_ids: np.ndarray
     params: dict[str, np.ndarray]
     gain: np.ndarray
     min_distance: float = 1e-3
+    interactions: str = "numpy"
 
     def __post_init__(self) -> None:
         self.model_ids = np.asarray(self.model_ids, dtype=np.int8)
@@ -114,7 +117,7 @@ class Herd:
 
     def interaction(self, x: np.ndarray, targets: np.ndarray | None = None) -> np.ndarray:
         """f^e: the repulsion all evaders ``x`` induce on ``targets`` [m/s]."""
-        return interaction_velocity(x, self.gain, self.min_distance, targets)
+        return repulsion_velocity(x, self.gain, self.min_distance, targets, self.interactions)
 
     def velocity(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """The whole herd's f(x, u) (Eq. 4), shape (m, 2), before saturation."""
@@ -146,4 +149,5 @@ def build_herd(spec: HerdSpec, rng: np.random.Generator) -> Herd:
         "beta": np.where(is_exp, spec.exponential_beta, nan),
     }
     gain = spec.repulsion_gain * factor  # g_j = gamma theta_j scales with theta_j
-    return Herd(ids, params, gain, spec.min_distance)
+    return Herd(ids, params, gain, spec.min_distance,
+                resolve_interactions(spec.interactions, m))

@@ -12,20 +12,87 @@ depend on the block size, except that numpy sums a lone row of more than
 8192 sources in another order; blocks are therefore never one row long
 (when there are two targets or more), so a run is bit-reproducible whatever
 ``block_pairs`` is.
+
+Backends (``herd.interactions``): this module's exact numpy sum
+(``"numpy"``), the same sum compiled with numba (``"compiled"``,
+:mod:`~physherd.evaders.interaction_compiled`), and the 2D Laplace fast
+multipole method (``"fmm"``, :mod:`~physherd.evaders.interaction_fmm`).
+``"auto"`` keeps the numpy sum, bit for bit, up to :data:`AUTO_NUMPY_MAX`
+evaders (every herd of the paper's Table 2), then takes the compiled sum up
+to :data:`AUTO_FMM_MIN` evaders and the FMM beyond, each only if its package
+is installed (else the next fastest that is).  :func:`resolve_interactions`
+names the backend a herd uses; :func:`repulsion_velocity` dispatches to it.
 """
 
 from __future__ import annotations
 
+import importlib.util
 import threading
 
 import numpy as np
 
+from ..errors import ConfigError
+from ..scenario import INTERACTION_BACKENDS
 from .base import outer
 
-__all__ = ["interaction_velocity", "interaction_jacobian", "DEFAULT_BLOCK_PAIRS"]
+__all__ = ["interaction_velocity", "interaction_jacobian", "DEFAULT_BLOCK_PAIRS",
+           "INTERACTION_BACKENDS", "AUTO_NUMPY_MAX", "AUTO_FMM_MIN",
+           "resolve_interactions", "repulsion_velocity"]
 
 #: Pairs per block: 32768 float64 pairs are 256 KiB per scratch array.
 DEFAULT_BLOCK_PAIRS = 1 << 15
+#: ``auto`` uses the exact numpy sum up to this many evaders.
+AUTO_NUMPY_MAX = 1000
+#: ``auto`` uses the FMM from this many evaders on (the compiled sum below).
+AUTO_FMM_MIN = 20000
+
+
+def resolve_interactions(name: str, count: int) -> str:
+    """The backend that ``herd.interactions = name`` runs for ``count`` evaders.
+
+    Raises
+    ------
+    ConfigError
+        If ``name`` is not a backend, or names one whose package is missing.
+    """
+    have = {"numpy": True, "compiled": _installed("numba"), "fmm": _installed("pyfmmlib")}
+    if name == "auto":
+        order = (("numpy",) if count <= AUTO_NUMPY_MAX else
+                 ("compiled", "fmm", "numpy") if count < AUTO_FMM_MIN else
+                 ("fmm", "compiled", "numpy"))
+        return next(b for b in order if have[b])
+    if name not in have:
+        raise ConfigError(f"herd.interactions must be one of {', '.join(INTERACTION_BACKENDS)}; "
+                          f"got {name!r}")
+    if not have[name]:
+        package = "numba" if name == "compiled" else "pyfmmlib"
+        raise ConfigError(f"herd.interactions = {name!r} needs {package}: "
+                          f"pip install 'physherd[massive]'")
+    return name
+
+
+def _installed(package: str) -> bool:
+    """True if ``package`` can be imported (without importing it)."""
+    return importlib.util.find_spec(package) is not None
+
+
+def repulsion_velocity(x: np.ndarray, gain: np.ndarray, min_distance: float,
+                       targets: np.ndarray | None = None, backend: str = "numpy"
+                       ) -> np.ndarray:
+    """f^e of the ``targets`` (all if omitted) by the named backend [m/s].
+
+    ``backend`` is a resolved name (:func:`resolve_interactions`): ``"numpy"``
+    is :func:`interaction_velocity`; the others are documented in their modules.
+    """
+    if backend == "numpy":
+        return interaction_velocity(x, gain, min_distance, targets)
+    if backend == "compiled":
+        from .interaction_compiled import compiled_velocity
+        return compiled_velocity(x, gain, min_distance, targets)
+    if backend == "fmm":
+        from .interaction_fmm import fmm_velocity
+        return fmm_velocity(x, gain, min_distance, targets)
+    raise ConfigError(f"unknown interaction backend {backend!r}")
 
 
 def interaction_velocity(x: np.ndarray, gain: np.ndarray, min_distance: float,
