@@ -13,6 +13,7 @@ import shutil
 from pathlib import Path
 
 from .errors import ConfigError
+from .evaders.interaction import resolve_interactions
 from .scenario import Scenario
 
 __all__ = ["available_memory", "run_memory", "check_run", "check_disk"]
@@ -80,9 +81,11 @@ def check_run(scenario: Scenario, trajectory: bool = True, record_every: int = 1
     Raises
     ------
     ConfigError
-        If ``record_every`` is not a whole number >= 1, or the run's
-        estimated memory (:func:`run_memory`) exceeds the available memory.
+        If ``record_every`` is not a whole number >= 1, the interaction
+        backend's package is missing, or the run's estimated memory
+        (:func:`run_memory`) exceeds the available memory.
     """
+    resolve_interactions(scenario.herd.interactions, scenario.herd.count)
     if isinstance(record_every, bool) or not isinstance(record_every, int) or record_every < 1:
         raise ConfigError(f"record_every (--record-every) must be a whole number >= 1, "
                           f"got {record_every!r}")
