@@ -1,7 +1,7 @@
 """Table 2 of the paper from a sweep's ``metrics.json`` files.
 
 The runs of a sweep folder are grouped by everything in their scenario except
-the grid's own fields (model, m, n, seed): one group per backend, assignment
+the grid's own fields (model, m, n, seed): one group per backend, controller, assignment
 method and any other difference of the base scenario.  Each group gives the
 paper's Table 2 layout: one block per herd type, rows m (evaders), columns n
 (herders), each cell the mean (± sample standard deviation over seeds) of
@@ -29,7 +29,8 @@ from .errors import ConfigError
 from .metrics import classify
 from .paper import TABLE2
 from .runner import METRICS_FILE
-from .scenario import HERD_MODELS, Scenario
+from .registry import herd_models
+from .scenario import Scenario
 
 __all__ = ["Cell", "Group", "load_runs", "group_runs", "render", "compare", "FORMATS"]
 
@@ -112,7 +113,8 @@ class Group:
     Attributes
     ----------
     label : str
-        ``backend, assignment`` and any other differences from the defaults.
+        ``backend, assignment`` (``backend, controller`` for a controller other
+        than the paper's) and any other differences from the defaults.
     cells : dict
         ``(model, m, n) -> Cell``.
     """
@@ -128,7 +130,7 @@ class Group:
     def models(self) -> list[str]:
         """The herd models present, in the paper's order."""
         present = {k[0] for k in self.cells}
-        return [m for m in HERD_MODELS if m in present]
+        return [m for m in herd_models() if m in present]
 
 
 def load_runs(folder: str | Path) -> list[dict[str, Any]]:
@@ -169,10 +171,17 @@ def _flatten(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
 
 
 def _label(flat: dict[str, Any], defaults: dict[str, Any]) -> str:
-    head = f"{flat.get('backend')}, assignment {flat.get('controller.assignment', 'paper')}"
+    """``backend, assignment A`` for the paper's controller, ``backend, controller K``
+    for another (runs made before ``controller.kind`` existed are ``implicit``), then the
+    other parameters that differ from the defaults."""
+    kind = flat.get("controller.kind", "implicit")
+    if kind == "implicit":
+        head = f"{flat.get('backend')}, assignment {flat.get('controller.assignment', 'paper')}"
+    else:
+        head = f"{flat.get('backend')}, controller {kind}"
+    shown = {"backend", "controller.assignment", "controller.kind"}
     diffs = [f"{k}={json.dumps(v)}" for k, v in sorted(flat.items())
-             if k not in _GRID_KEYS | {"backend", "controller.assignment"}
-             and defaults.get(k) != v]
+             if k not in _GRID_KEYS | shown and defaults.get(k) != v]
     return head + (f" ({', '.join(diffs)})" if diffs else "")
 
 
@@ -268,7 +277,7 @@ def _csv(groups: list[Group]) -> str:
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(_CSV_HEADER)
     for g in groups:
-        for key in sorted(g.cells, key=lambda k: (HERD_MODELS.index(k[0]), k[1], k[2])):
+        for key in sorted(g.cells, key=lambda k: (_model_rank(k[0]), k[1], k[2])):
             c = g.cells[key]
             p = c.paper or ("", "", "")
             sc = c.seed_colours
@@ -336,7 +345,7 @@ def compare(groups: list[Group], paper_failures_only: bool = False) -> str:
     keys = set.intersection(*(set(g.cells) for g in groups))
     if paper_failures_only:
         keys = {k for k in keys if TABLE2.get(k[0], {}).get(k[1:], (0, 0, "green"))[2] != "green"}
-    keys_sorted = sorted(keys, key=lambda k: (HERD_MODELS.index(k[0]), k[1], k[2]))
+    keys_sorted = sorted(keys, key=lambda k: (_model_rank(k[0]), k[1], k[2]))
     out = ["| model | m | n | paper | " + " | ".join(g.label for g in groups) + " |",
            "|---|---:|---:|---|" + "---|" * len(groups)]
     for k in keys_sorted:
@@ -353,3 +362,9 @@ def compare(groups: list[Group], paper_failures_only: bool = False) -> str:
     out.append("")
     out.append(f"Over these {len(keys_sorted)} cells: " + "; ".join(counts) + ".")
     return "\n".join(out) + "\n"
+
+
+def _model_rank(model: str) -> int:
+    """Sort key of a herd model: registry order, unknown names last."""
+    models = herd_models()
+    return models.index(model) if model in models else len(models)

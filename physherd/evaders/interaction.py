@@ -32,7 +32,6 @@ import threading
 import numpy as np
 
 from ..errors import ConfigError
-from ..scenario import INTERACTION_BACKENDS
 from .base import outer
 
 __all__ = ["interaction_velocity", "interaction_jacobian", "DEFAULT_BLOCK_PAIRS",
@@ -41,6 +40,8 @@ __all__ = ["interaction_velocity", "interaction_jacobian", "DEFAULT_BLOCK_PAIRS"
 
 #: Pairs per block: 32768 float64 pairs are 256 KiB per scratch array.
 DEFAULT_BLOCK_PAIRS = 1 << 15
+#: Values of ``herd.interactions``.
+INTERACTION_BACKENDS = ("auto", "numpy", "compiled", "fmm")
 #: ``auto`` uses the exact numpy sum up to this many evaders.
 AUTO_NUMPY_MAX = 1000
 #: ``auto`` uses the FMM from this many evaders on (the compiled sum below).
