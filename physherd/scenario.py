@@ -198,7 +198,7 @@ class HerdSpec(_Section):
         Backend of the evader-evader repulsion sum
         (:mod:`physherd.evaders.interaction`): ``auto`` is the exact numpy
         sum up to 1,000 evaders (bit for bit), then a compiled exact sum, then
-        the fast multipole method from 20,000 on.
+        the fast multipole method from 50,000 on.
     options : mapping
         The evader models' parameters by key (filled with their defaults).
     """

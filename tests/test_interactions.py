@@ -12,8 +12,8 @@ import pytest
 
 from physherd.cli import main
 from physherd.errors import ConfigError
-from physherd.evaders import interaction as ia
 from physherd.evaders import build_herd
+from physherd.evaders import interaction as ia
 from physherd.scenario import HerdSpec, Scenario
 
 pytest.importorskip("numba")

@@ -9,7 +9,7 @@ term that Implicit Control needs (Eq. 9).
 from __future__ import annotations
 
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -62,6 +62,8 @@ class Herd:
     gain: np.ndarray
     min_distance: float = 1e-3
     interactions: str = "numpy"
+    _last: tuple[np.ndarray, np.ndarray, np.ndarray] | None = field(
+        default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         self.model_ids = np.asarray(self.model_ids, dtype=np.int8)
@@ -134,8 +136,19 @@ class Herd:
         return repulsion_velocity(x, self.gain, self.min_distance, targets, self.interactions)
 
     def velocity(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """The whole herd's f(x, u) (Eq. 4), shape (m, 2), before saturation."""
-        return self.herder_velocity(x, u) + self.interaction(x)
+        """The whole herd's f(x, u) (Eq. 4), shape (m, 2), before saturation.
+
+        The last evaluation is kept: called again with equal ``x`` and ``u``
+        (the ``full`` controller model and the world both evaluate f at the
+        period's start), it returns a copy of the same result instead of a
+        second O(m^2) (or FMM) evaluation.
+        """
+        last = self._last
+        if last is not None and np.array_equal(last[0], x) and np.array_equal(last[1], u):
+            return last[2].copy()
+        v = self.herder_velocity(x, u) + self.interaction(x)
+        self._last = (np.array(x, dtype=float), np.array(u, dtype=float), v)
+        return v.copy()
 
     def controlled_dynamics(self, x: np.ndarray, u: np.ndarray, controlled: np.ndarray,
                             model: str = "reduced"

@@ -42,10 +42,11 @@ __all__ = ["interaction_velocity", "interaction_jacobian", "DEFAULT_BLOCK_PAIRS"
 DEFAULT_BLOCK_PAIRS = 1 << 15
 #: Values of ``herd.interactions``.
 INTERACTION_BACKENDS = ("auto", "numpy", "compiled", "fmm")
-#: ``auto`` uses the exact numpy sum up to this many evaders.
+#: ``auto`` uses the exact numpy sum up to this many evaders (Table 2 stops at 300).
 AUTO_NUMPY_MAX = 1000
-#: ``auto`` uses the FMM from this many evaders on (the compiled sum below).
-AUTO_FMM_MIN = 20000
+#: ``auto`` uses the FMM from this many evaders on (the compiled sum below): where
+#: their measured costs cross, about 0.24 ns per pair against 13 us per evader.
+AUTO_FMM_MIN = 50000
 
 
 def resolve_interactions(name: str, count: int) -> str:
