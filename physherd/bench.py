@@ -200,8 +200,8 @@ def bench(scenario: Scenario, steps: int = 200, warmup: int = 20, record_every: 
     -------
     dict
         ``evaders``, ``herders``, ``backend``, ``model``, ``controller``,
-        ``kmeans``, ``steps``, ``warmup``, ``median_step_ms``,
-        ``mean_step_ms``, ``p10_step_ms``, ``p90_step_ms`` (wall time),
+        ``kmeans``, ``interactions`` (the repulsion backend that ran),
+        ``steps``, ``warmup``, ``median_step_ms``, ``mean_step_ms``, ``p10_step_ms``, ``p90_step_ms`` (wall time),
         ``median_step_cpu_ms`` (the thread's CPU time per period: what a busy
         machine's time slicing does not inflate), ``stages_ms`` (median per
         stage that ran), ``stage_share`` (share of the summed stage medians),
@@ -218,6 +218,7 @@ def bench(scenario: Scenario, steps: int = 200, warmup: int = 20, record_every: 
     return {"backend": scenario.backend, "evaders": scenario.herd.count,
             "herders": scenario.herders.count, "model": scenario.herd.model,
             "controller": scenario.controller.kind, "kmeans": scenario.controller.kmeans,
+            "interactions": loop.sim.herd.interactions,
             "steps": steps, "warmup": warmup, **_timings(timed, scenario.dt),
             "peak_traced_bytes": peak, "max_rss_bytes": _max_rss(), **loop.sim.world.stats()}
 

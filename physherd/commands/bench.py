@@ -53,13 +53,13 @@ def format_result(r: dict[str, Any]) -> str:
     stages = "  ".join(f"{st[k]:8.3f}" for k in st)
     return (f"{r['evaders']:>7d} {r['herders']:>3d} {r['median_step_ms']:9.3f} "
             f"{r['p90_step_ms']:9.3f} {r['median_step_cpu_ms']:9.3f}  {stages}  {r['peak_traced_bytes'] / 2**20:8.1f} "
-            f"{r['max_rss_bytes'] / 2**20:8.0f}")
+            f"{r['max_rss_bytes'] / 2**20:8.0f}  {r['interactions']}")
 
 
 def _header(stages: list[str]) -> str:
     names = "  ".join(f"{k[:8]:>8s}" for k in stages)
     return (f"{'m':>7s} {'n':>3s} {'median':>9s} {'p90':>9s} {'cpu':>9s}  {names}  {'step MiB':>8s} "
-            f"{'RSS MiB':>8s}\n" + " " * 12 + "(ms per control period)")
+            f"{'RSS MiB':>8s}  repulsion\n" + " " * 12 + "(ms per control period)")
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
