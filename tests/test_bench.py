@@ -44,7 +44,8 @@ def test_bench_table_lists_every_size(capsys):
                  "--warmup", "0"]) == 0
     lines = capsys.readouterr().out.splitlines()
     rows = [ln.split() for ln in lines if ln.strip() and ln.split()[0] == "10"]
-    assert [r[1] for r in rows] == ["2", "3"] and all(len(r) == 5 + len(STAGES) - 1 + 2 for r in rows)
+    assert [r[1] for r in rows] == ["2", "3"] and all(len(r) == 5 + len(STAGES) - 1 + 3 for r in rows)
+    assert all(r[-1] == "numpy" for r in rows)  # the repulsion backend that ran
 
 
 @pytest.mark.parametrize("argv", [["--evaders", "0"], ["--evaders", "a,b"], ["--steps", "0"],
