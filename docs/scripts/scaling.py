@@ -4,6 +4,7 @@ Usage::
 
     python docs/scripts/scaling.py measure docs/data/scaling.json
     python docs/scripts/scaling.py plot docs/data/scaling.json docs/scaling.png
+    python docs/scripts/scaling.py table docs/data/scaling.json
 
 ``measure`` times each (world, backend, m) of :data:`PLAN` with
 :func:`physherd.bench.bench` (8 herders, default scenario otherwise), one
@@ -11,7 +12,8 @@ thread, and appends each result to the JSON file as soon as it is ready (a
 point already in the file is not timed again, so an interrupted measurement
 resumes).  ``plot`` draws the median CPU time per period (the thread's CPU
 time: what a shared machine's time slicing does not inflate) on log-log axes,
-with the real-time budget T = 40 ms.
+with the real-time budget T = 40 ms; ``table`` prints the same figures as a
+markdown table.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-__all__ = ["PLAN", "measure", "plot"]
+__all__ = ["PLAN", "measure", "plot", "table"]
 
 #: (world, herd.interactions, herd sizes, timed steps, warm-up steps).
 PLAN = [
@@ -92,9 +94,25 @@ def plot(path: Path, out: Path) -> None:
     fig.savefig(out)
 
 
+def table(path: Path) -> str:
+    """Median CPU ms per period: one row per m, one column per (world, backend)."""
+    data = json.loads(path.read_text())
+    cols = [(world, backend) for world, backend, *_ in PLAN]
+    cpu = {_key(r): r["median_step_cpu_ms"] for r in data["results"]}
+    sizes = sorted({r["evaders"] for r in data["results"]})
+    head = "| m | " + " | ".join(f"{w} {b}" for w, b in cols) + " |"
+    lines = [head, "|" + " --- |" * (len(cols) + 1)]
+    for m in sizes:
+        cells = [f"{cpu[(w, b, m)]:.2f}" if (w, b, m) in cpu else "" for w, b in cols]
+        lines.append(f"| {m:,} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 if __name__ == "__main__":
     if len(sys.argv) == 3 and sys.argv[1] == "measure":
         measure(Path(sys.argv[2]))
+    elif len(sys.argv) == 3 and sys.argv[1] == "table":
+        print(table(Path(sys.argv[2])))
     elif len(sys.argv) == 4 and sys.argv[1] == "plot":
         plot(Path(sys.argv[2]), Path(sys.argv[3]))
     else:
