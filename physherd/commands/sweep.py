@@ -24,7 +24,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         "sweep", help="run a grid of scenarios (Table 2), parallel and resumable",
         description="Run every combination of the lists, one folder per run under DIR "
                     "(written atomically). Running the same command again skips the runs "
-                    "already done, so an interrupted sweep resumes where it stopped.")
+                    "already done, so an interrupted sweep resumes where it stopped. "
+                    "Without list flags the grid is the paper's Table 2: models "
+                    "inverse,exponential,mix x evaders "
+                    f"{_ints} x herders {','.join(str(v) for v in TABLE2_HERDERS)} (seed 0): "
+                    f"{3 * len(TABLE2_EVADERS) * len(TABLE2_HERDERS)} runs. "
+                    "--dry-run lists them without running.")
     models = ",".join(m for m in herd_models() if m in ("inverse", "exponential", "mix"))
     p.add_argument("--models", default=models, metavar="LIST",
                    help=f"herd models: {', '.join(herd_models())} (default {models})")
@@ -32,7 +37,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help=f"evader counts m, e.g. 10,50 or 10-12 (default {_ints})")
     p.add_argument("--herders", dest="herders_list",
                    default=",".join(str(v) for v in TABLE2_HERDERS), metavar="LIST",
-                   help="herder counts n (default 3,4,5,6)")
+                   help="herder counts n, a list as --evaders (default 3,4,5,6: Table 2's "
+                        "columns)")
     p.add_argument("--seeds", default="0", metavar="LIST", help='seeds: "0-4" or "0,2,5" (default 0)')
     p.add_argument("--backend", dest="backends", metavar="LIST",
                    help=f"world(s): {', '.join(WORLDS.names())} (default: the base scenario's)")
@@ -122,6 +128,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     say(f"physherd sweep: {len(tasks)} runs, {skipped} already done, {len(todo)} to run "
         f"in {out}/")
     if args.dry_run:
+        say(f"grid: models {args.models} x evaders {args.evaders_list} x herders "
+            f"{args.herders_list} x seeds {args.seeds}; world {args.backends or 'as the scenario'}"
+            f", controller {args.controllers or 'as the scenario'}, assignment "
+            f"{args.assignments}")
         for t in todo:
             print(t.name)
         return 0

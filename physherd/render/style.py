@@ -12,10 +12,9 @@ from ..evaders import model_by_id
 
 __all__ = ["model_colour", "model_label", "HERDER", "HERDER_EDGE", "REFERENCE", "HULL",
            "BACKGROUND", "GRID", "PANEL", "TEXT", "TRAIL_EVADER", "TRAIL_HERDER",
-           "CLUSTER_COLOURS", "cluster_colour", "bgr", "rgb01"]
+           "CLUSTER_COLOURS", "WALL", "cluster_colour", "final_colour", "bgr", "rgb01"]
 
 Colour = tuple[int, int, int]
-
 
 
 def model_colour(model_id: int) -> Colour:
@@ -33,6 +32,8 @@ def model_label(model_id: int) -> str:
         return str(model_by_id(int(model_id)).label)
     except KeyError:
         return f"model {int(model_id)}"
+
+
 HERDER: Colour = (214, 39, 40)
 HERDER_EDGE: Colour = (110, 15, 15)
 REFERENCE: Colour = (0, 0, 0)
@@ -43,6 +44,7 @@ PANEL: Colour = (244, 244, 244)
 TEXT: Colour = (25, 25, 25)
 TRAIL_EVADER: Colour = (165, 195, 220)
 TRAIL_HERDER: Colour = (240, 160, 160)
+WALL: Colour = (70, 70, 80)
 CLUSTER_COLOURS: tuple[Colour, ...] = (
     (44, 160, 44), (148, 103, 189), (227, 119, 194), (23, 190, 207),
     (188, 189, 34), (140, 86, 75), (127, 127, 127),
@@ -52,6 +54,15 @@ CLUSTER_COLOURS: tuple[Colour, ...] = (
 def cluster_colour(label: int) -> Colour:
     """Colour of KMeans cluster ``label`` (cycling)."""
     return CLUSTER_COLOURS[int(label) % len(CLUSTER_COLOURS)]
+
+
+def final_colour(model_id: int) -> Colour:
+    """Colour of the final positions of model ``model_id``'s evaders in the figures.
+
+    The model's colour at half brightness, so that the final herd stands out of its trails.
+    """
+    r, g, b = model_colour(model_id)
+    return (r // 2, g // 2, b // 2)
 
 
 def bgr(colour: Colour) -> tuple[int, int, int]:
