@@ -28,10 +28,12 @@ from typing import Any, ClassVar
 from . import evaders as _evaders  # noqa: F401  (registers the built-in evader models)
 from . import robots as _robots  # noqa: F401  (registers the built-in robot models)
 from .errors import ConfigError
+from .evaders.interaction import INTERACTION_BACKENDS
 from .parsing import loads_toml, read_regular_file
 from .registry import CONTROLLERS, EVADER_MODELS, ROBOTS, WORLDS, Parameter, herd_models, section_parameters
 
 __all__ = [
+    "INTERACTION_BACKENDS",
     "HerdSpec",
     "HerderSpec",
     "ReferenceSpec",
@@ -206,6 +208,11 @@ class HerdSpec(_Section):
         (keeps coincident points finite; far below any physical distance).
     mix_probability : float
         Probability that an evader of a mixed herd has the mix's second model.
+    interactions : {"auto", "numpy", "compiled", "fmm"}
+        Backend of the evader-evader repulsion sum
+        (:mod:`physherd.evaders.interaction`): ``auto`` is the exact numpy
+        sum up to 1,000 evaders (bit for bit), then a compiled exact sum, then
+        the fast multipole method from 50,000 on.
     options : mapping
         The evader models' parameters by key (filled with their defaults).
     """
@@ -221,10 +228,13 @@ class HerdSpec(_Section):
     spread: float = 0.0
     min_distance: float = 1e-3
     mix_probability: float = 0.5
+    interactions: str = "auto"
     options: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         _set(self, "model", _choice("herd.model", self.model, herd_models()))
+        _set(self, "interactions", _choice("herd.interactions", self.interactions,
+                                           INTERACTION_BACKENDS))
         _set(self, "count", _integer("herd.count", self.count, minimum=1))
         _set(self, "mean", _point("herd.mean", self.mean))
         _set(self, "std", _finite("herd.std", self.std, nonneg=True))
