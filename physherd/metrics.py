@@ -12,17 +12,31 @@ Values are SI (m, m^2); the paper's units are m/10 and m^2/100
 (``L_mu_paper``, ``L_sigma_paper``).  Definition 1's colour, in paper units:
 red if L_mu > 0.6, else yellow if L_sigma > 1.0, else green — cut-offs that
 reproduce all 60 colours of the paper's Table 2.
+
+Task metrics (every controller and herd model alike): with the goal radius
+rho (``metrics.goal_radius``, 20 m),
+
+* ``chi(t) = (1/m) #{j : |x_j(t) - x*(t)| <= rho}``, the fraction of evaders
+  at the goal (Auletta et al. 2022's chi), sampled every second in
+  ``chi_t`` / ``chi``; ``chi_final`` at the last instant, ``chi_mean`` over
+  the window;
+* ``goal_time``: the first t with chi(t) >= ``metrics.goal_fraction`` (0.9),
+  None if never;
+* ``path_length = sum_i sum_k |u_i(t_k+1) - u_i(t_k)|`` [m], the herders'
+  travelled distance, and ``control_effort = sum_i int |udot_i|^2 dt``
+  [m^2/s] of the commanded velocities (each applied over one period).
 """
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 
 from .scenario import MetricsSpec
 
-__all__ = ["PAPER_LENGTH", "classify", "MetricsAccumulator", "herd_spread"]
+__all__ = ["PAPER_LENGTH", "classify", "MetricsAccumulator", "herd_spread", "goal_fraction"]
 
 #: The paper's length unit in metres (NOTES §1).
 PAPER_LENGTH = 10.0
@@ -51,6 +65,12 @@ def herd_spread(x: np.ndarray) -> np.ndarray:
     return np.mean((x - x.mean(axis=0)) ** 2, axis=0)
 
 
+def goal_fraction(x: np.ndarray, reference: np.ndarray, radius: float) -> float:
+    """``chi = (1/m) #{j : |x_j - x*| <= radius}``, the fraction of evaders at the goal."""
+    d = x - reference
+    return float(np.count_nonzero(np.einsum("ij,ij->i", d, d) <= radius * radius)) / len(x)
+
+
 class MetricsAccumulator:
     """Streams Eq. 14 over a run, one sample at a time (no trajectory needed).
 
@@ -72,20 +92,58 @@ class MetricsAccumulator:
         self.max_herder_speed = 0.0
         self._last_x: np.ndarray | None = None
         self._last_t = 0.0
+        self._chi = math.nan
+        self._chi_sum = 0.0
+        self._chi_t: list[float] = []
+        self._chi_series: list[float] = []
+        self._goal_time: float | None = None
+        self._path = 0.0
+        self._effort = 0.0
+        self._last_u: np.ndarray | None = None
+        self._pending: np.ndarray | None = None  # command applied since the last sample
 
     def update(self, t: float, x: np.ndarray, reference: np.ndarray,
-               evader_velocity: np.ndarray, herder_velocity: np.ndarray) -> None:
-        """Add the sample at time ``t``: positions ``x`` (m, 2), x*(t), velocities."""
+               evader_velocity: np.ndarray, herder_velocity: np.ndarray,
+               herders: np.ndarray | None = None, command: np.ndarray | None = None) -> None:
+        """Add the sample at time ``t``: positions ``x`` (m, 2), x*(t), velocities.
+
+        ``herders`` (n, 2) are the herders' positions at t and ``command``
+        the velocities commanded at t and applied until the next sample
+        (None if none is applied): they give the path length and control effort.
+        """
         t0, t1 = self.window
+        chi = goal_fraction(x, reference, self.spec.goal_radius)
         if t0 - 1e-9 <= t <= t1 + 1e-9:
             c = x.mean(axis=0)
             self._mu += c - reference
             self._sigma += np.mean((x - c) ** 2, axis=0)
             self._count += 1
+            self._chi_sum += chi
+        self._task(t, chi, herders, command)
         self.max_evader_speed = max(self.max_evader_speed, _max_norm(evader_velocity))
         self.max_herder_speed = max(self.max_herder_speed, _max_norm(herder_velocity))
         self._last_x = x
         self._last_t = t
+
+    def _task(self, t: float, chi: float, herders: np.ndarray | None,
+              command: np.ndarray | None) -> None:
+        """The task metrics' part of :meth:`update`."""
+        self._chi = chi
+        if self._goal_time is None and chi >= self.spec.goal_fraction:
+            self._goal_time = float(t)
+        second = round(t)
+        if abs(t - second) < 1e-6 and (not self._chi_t or second > self._chi_t[-1]):
+            self._chi_t.append(float(second))
+            self._chi_series.append(chi)
+        if self._pending is not None:
+            self._effort += float(np.einsum("ij,ij->", self._pending, self._pending)) * (
+                t - self._last_t)
+        self._pending = None if command is None else np.array(command, dtype=float)
+        if herders is not None:
+            if self._last_u is not None:
+                step = herders - self._last_u
+                self._path += float(np.sqrt(np.einsum("ij,ij->i", step, step)).sum())
+            self._last_u = np.array(herders, dtype=float)
 
     def result(self) -> dict[str, Any]:
         """The metrics so far, as a JSON-ready dict (SI and paper units)."""
@@ -113,8 +171,18 @@ class MetricsAccumulator:
             "max_evader_speed": self.max_evader_speed,
             "window": list(self.window),
             "window_samples": self._count,
+            "goal_radius": self.spec.goal_radius,
+            "chi_final": self._chi,
+            "chi_mean": self._chi_sum / self._count if self._count else math.nan,
+            "goal_time": self._goal_time,
+            "path_length": self._path,
+            "control_effort": self._effort,
+            "chi_t": self._chi_t,
+            "chi": self._chi_series,
             "units": {"L_mu": "m", "L_sigma": "m^2", "L_mu_paper": "10 m",
                       "L_sigma_paper": "(10 m)^2", "speeds": "m/s", "window": "s"},
+            "task_units": {"goal_radius": "m", "goal_time": "s", "chi_t": "s",
+                           "path_length": "m", "control_effort": "m^2/s"},
         }
 
 

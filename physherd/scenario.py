@@ -29,6 +29,7 @@ from .errors import ConfigError
 __all__ = [
     "HERD_MODELS",
     "BACKENDS",
+    "CONTROLLER_KINDS",
     "HerdSpec",
     "HerderSpec",
     "ReferenceSpec",
@@ -40,7 +41,7 @@ __all__ = [
     "load_scenario",
 ]
 
-HERD_MODELS = ("inverse", "exponential", "mix")
+HERD_MODELS = ("inverse", "exponential", "mix", "strombom")
 BACKENDS = ("physics", "kinematic")
 CONTROLLER_MODELS = ("reduced", "full")
 ROBOT_MODELS = ("holonomic", "unicycle")
@@ -48,6 +49,8 @@ HERDER_MODES = ("dynamic", "kinematic")
 MODEL_RATES = ("period", "substep")
 #: Dynamic-assignment methods (controllers.assignment_variants.ASSIGNMENTS).
 ASSIGNMENTS = ("paper", "consistent", "outlier")
+#: Herding controllers (``controller.kind``): the paper's and two baselines.
+CONTROLLER_KINDS = ("implicit", "strombom", "sector")
 #: Upper bound on the number of control periods of a run (duration / dt).
 MAX_STEPS = 10**9
 
@@ -110,9 +113,10 @@ class HerdSpec:
 
     Parameters
     ----------
-    model : {"inverse", "exponential", "mix"}
+    model : {"inverse", "exponential", "mix", "strombom"}
         Behaviour model of every evader; ``"mix"`` draws each evader's model
-        from a Bernoulli(``mix_probability``) (1 = Exponential).
+        from a Bernoulli(``mix_probability``) (1 = Exponential); ``"strombom"``
+        is Strömbom's cohesive flock (:mod:`physherd.evaders.strombom`).
     count : int
         Number of evaders m.
     mean : (float, float)
@@ -142,6 +146,18 @@ class HerdSpec:
         (keeps coincident points finite; far below any physical distance).
     mix_probability : float
         Probability that an evader of a mixed herd is Exponential.
+    noise : float
+        Brownian term of the Inverse and Exponential evaders,
+        ``dx = f dt + noise dW`` [m/s/sqrt(s)]: each evaluation adds
+        ``noise xi / sqrt(T)`` to f, xi ~ N(0, I) from the run's generator
+        (0, the default, draws nothing).
+    strombom_r_a, strombom_rho_a, strombom_c, strombom_neighbours, strombom_r_s,
+    strombom_rho_s, strombom_h, strombom_e, strombom_speed, strombom_step_time,
+    strombom_graze
+        Strömbom's flock in SI (1 agent unit = 1 m, one step = 0.375 s; see
+        :class:`~physherd.evaders.strombom.StrombomParameters`): r_a [m],
+        rho_a, c, n nearest neighbours, r_s [m], rho_s, inertia h, noise e,
+        speed [m/s], step time [s], grazing probability per step.
     """
 
     model: str = "inverse"
@@ -158,9 +174,32 @@ class HerdSpec:
     spread: float = 0.0
     min_distance: float = 1e-3
     mix_probability: float = 0.5
+    noise: float = 0.0
+    strombom_r_a: float = 1.0
+    strombom_rho_a: float = 2.0
+    strombom_c: float = 1.05
+    strombom_neighbours: int = 40
+    strombom_r_s: float = 32.5
+    strombom_rho_s: float = 1.0
+    strombom_h: float = 0.5
+    strombom_e: float = 0.3
+    strombom_speed: float = 8.0 / 3.0
+    strombom_step_time: float = 0.1875
+    strombom_graze: float = 0.05
 
     def __post_init__(self) -> None:
         _set(self, "model", _choice("herd.model", self.model, HERD_MODELS))
+        for name in ("strombom_r_a", "strombom_r_s", "strombom_speed", "strombom_step_time"):
+            _set(self, name, _finite(f"herd.{name}", getattr(self, name), positive=True))
+        for name in ("noise", "strombom_rho_a", "strombom_c", "strombom_rho_s", "strombom_h",
+                     "strombom_e"):
+            _set(self, name, _finite(f"herd.{name}", getattr(self, name), nonneg=True))
+        _set(self, "strombom_neighbours", _integer("herd.strombom_neighbours",
+                                                   self.strombom_neighbours, minimum=1))
+        g = _finite("herd.strombom_graze", self.strombom_graze, nonneg=True)
+        if g > 1.0:
+            raise ConfigError(f"herd.strombom_graze must be in [0, 1], got {g!r}")
+        _set(self, "strombom_graze", g)
         _set(self, "count", _integer("herd.count", self.count, minimum=1))
         _set(self, "mean", _point("herd.mean", self.mean))
         _set(self, "std", _finite("herd.std", self.std, nonneg=True))
@@ -280,6 +319,18 @@ class ControllerSpec:
         back behind the herd.  0 (the default) is the paper's controller.
     regroup_standoff : float
         Distance a regrouping herder keeps from the herd's outermost evader [m].
+    kind : {"implicit", "strombom", "sector"}
+        The herding controller: the paper's Implicit Control (the default),
+        Strömbom's collect-and-drive shepherd for n herders
+        (:mod:`controllers.strombom`) or static-sector target selection
+        (:mod:`controllers.sector`).
+    strombom_r_a, strombom_arc, strombom_stop_factor, strombom_hold_radius,
+    strombom_approach_time, strombom_hold_distance, strombom_resume_radius
+        :class:`controllers.strombom.StrombomGains`: r_a [m], driving arc
+        [rad], stand-still distance in r_a, goal hold radius [m], approach
+        time [s], retreat distance [m], resume radius [m], resume on a straggler.
+    sector_goal_radius, sector_standoff, sector_gain
+        :class:`controllers.sector.SectorGains`: rho_g [m], xi [m], k_p [1/s].
     """
 
     F: float = 0.25
@@ -292,8 +343,30 @@ class ControllerSpec:
     kmeans: str = "numpy"
     regroup_radius: float = 0.0
     regroup_standoff: float = 20.0
+    kind: str = "implicit"
+    strombom_r_a: float = 1.0
+    strombom_arc: float = math.pi / 2
+    strombom_stop_factor: float = 3.0
+    strombom_hold_radius: float = 10.0
+    strombom_approach_time: float = 0.5
+    strombom_hold_distance: float = 50.0
+    strombom_resume_radius: float = 15.0
+    strombom_resume_collect: bool = True
+    sector_goal_radius: float = 10.0
+    sector_standoff: float = 5.0
+    sector_gain: float = 1.0
 
     def __post_init__(self) -> None:
+        _set(self, "kind", _choice("controller.kind", self.kind, CONTROLLER_KINDS))
+        if not isinstance(self.strombom_resume_collect, bool):
+            raise ConfigError(f"controller.strombom_resume_collect must be true or false, "
+                              f"got {self.strombom_resume_collect!r}")
+        for name in ("strombom_r_a", "strombom_approach_time", "sector_gain"):
+            _set(self, name, _finite(f"controller.{name}", getattr(self, name), positive=True))
+        for name in ("strombom_arc", "strombom_stop_factor", "strombom_hold_radius",
+                     "strombom_hold_distance", "strombom_resume_radius",
+                     "sector_goal_radius", "sector_standoff"):
+            _set(self, name, _finite(f"controller.{name}", getattr(self, name), nonneg=True))
         _set(self, "F", _finite("controller.F", self.F, positive=True))
         _set(self, "H", _finite("controller.H", self.H, positive=True))
         _set(self, "damping", _finite("controller.damping", self.damping, positive=True))
@@ -325,12 +398,19 @@ class MetricsSpec:
         Definition 1 cut-off: red if L_mu > this, in paper units (10 m).
     yellow_L_sigma : float
         Definition 1 cut-off: yellow if L_sigma > this, in paper units ((10 m)^2).
+    goal_radius : float
+        chi(t) is the fraction of evaders within this distance of x*(t) [m]
+        (the task metric of the herding literature, e.g. Auletta et al. 2022).
+    goal_fraction : float
+        ``goal_time`` is the first time chi(t) >= this.
     """
 
     window: tuple[float, float] = (0.4, 1.0)
     escape_radius: float = 20.0
     red_L_mu: float = 0.6
     yellow_L_sigma: float = 1.0
+    goal_radius: float = 20.0
+    goal_fraction: float = 0.9
 
     def __post_init__(self) -> None:
         w = _point("metrics.window", self.window)
@@ -340,6 +420,11 @@ class MetricsSpec:
         _set(self, "escape_radius", _finite("metrics.escape_radius", self.escape_radius, positive=True))
         _set(self, "red_L_mu", _finite("metrics.red_L_mu", self.red_L_mu, positive=True))
         _set(self, "yellow_L_sigma", _finite("metrics.yellow_L_sigma", self.yellow_L_sigma, positive=True))
+        _set(self, "goal_radius", _finite("metrics.goal_radius", self.goal_radius, positive=True))
+        q = _finite("metrics.goal_fraction", self.goal_fraction, positive=True)
+        if q > 1.0:
+            raise ConfigError(f"metrics.goal_fraction must be in (0, 1], got {q!r}")
+        _set(self, "goal_fraction", q)
 
 
 @dataclass(frozen=True)

@@ -18,6 +18,8 @@ from typing import Any, Callable
 import numpy as np
 
 from controllers.herding import HerdingController
+from controllers.sector import SectorController, SectorGains
+from controllers.strombom import StrombomController, StrombomGains
 
 from .errors import ConfigError
 from .evaders import Herd, build_herd
@@ -30,7 +32,8 @@ from .scenario import Scenario
 from .watchdog import Watchdog
 from .worlds import World, make_world
 
-__all__ = ["Simulation", "RunResult", "initial_positions", "initial_state", "run_scenario"]
+__all__ = ["Simulation", "RunResult", "initial_positions", "initial_state", "model_period",
+           "make_controller", "run_scenario"]
 
 
 def initial_positions(scenario: Scenario, rng: np.random.Generator
@@ -65,7 +68,29 @@ def initial_state(scenario: Scenario, rng: np.random.Generator
     herd : Herd
     """
     evaders, herders = initial_positions(scenario, rng)
-    return evaders, herders, build_herd(scenario.herd, rng)
+    return evaders, herders, build_herd(scenario.herd, rng, model_period(scenario))
+
+
+def model_period(scenario: Scenario) -> float:
+    """Simulated time between two evaluations of the herd's velocity by the world [s]."""
+    p = scenario.physics
+    if scenario.backend == "physics" and p.model_rate == "substep":
+        return scenario.dt / p.substeps
+    return scenario.dt
+
+
+def make_controller(scenario: Scenario) -> Any:
+    """The controller ``scenario.controller.kind`` names, with ``act(herd, obs, rng)``."""
+    c, v_max = scenario.controller, scenario.herders.v_max
+    if c.kind == "strombom":
+        return StrombomController(StrombomGains(
+            c.strombom_r_a, c.strombom_arc, c.strombom_stop_factor, c.strombom_hold_radius,
+            c.strombom_approach_time, c.strombom_hold_distance, c.strombom_resume_radius,
+            c.strombom_resume_collect), v_max)
+    if c.kind == "sector":
+        return SectorController(SectorGains(c.sector_goal_radius, c.sector_standoff,
+                                            c.sector_gain), v_max)
+    return HerdingController(c, scenario.herders.count, v_max)
 
 
 @dataclass
@@ -110,8 +135,8 @@ class Simulation:
         The run's single random generator (after :meth:`reset`).
     herd : Herd
         The evaders' models and parameters (after :meth:`reset`).
-    controller : HerdingController
-        Algorithm 1.
+    controller : HerdingController, StrombomController or SectorController
+        The controller ``scenario.controller.kind`` names (new at each :meth:`reset`).
     step_count : int
         Control periods run since :meth:`reset`.
     """
@@ -123,14 +148,15 @@ class Simulation:
         self.scenario = scenario
         self.world = world if world is not None else make_world(scenario)
         self.reference = PaperReference(scenario.reference)
-        self.controller = HerdingController(scenario.controller, scenario.herders.count,
-                                            scenario.herders.v_max)
+        self.controller = make_controller(scenario)
 
     def reset(self) -> Observation:
         """Draw the initial state from the seed; returns the first observation."""
         limit_threads(1)
         self.rng = np.random.default_rng(self.scenario.seed)
         evaders, herders, self.herd = initial_state(self.scenario, self.rng)
+        self.controller = make_controller(self.scenario)  # controllers keep state
+        self._model = self.herd.controller_model()
         self.world.reset(evaders, herders, self.herd, self.rng)
         self.step_count = 0
         self.observation = self._observe()
@@ -159,7 +185,7 @@ class Simulation:
 
     def act(self) -> Command:
         """Algorithm 1 on the current observation (does not advance the world)."""
-        return self.controller.act(self.herd, self.observation, self.rng)
+        return self.controller.act(self._model, self.observation, self.rng)
 
     def step(self, command: Command | None = None) -> Observation:
         """Advance one control period with ``command`` (computed by :meth:`act` if omitted)."""
@@ -241,7 +267,8 @@ class Simulation:
             if dog.reason is not None:
                 stopped_by, error = "watchdog", dog.reason
             # instant k is finite: recorded even when the run stops at it
-            acc.update(obs.t, obs.evaders, obs.reference, vx, vu)
+            acc.update(obs.t, obs.evaders, obs.reference, vx, vu, obs.herders,
+                       None if state is None else cmd.velocity)
             kept = obs.t
             if recorder is not None and (recorder.wants(k) or stopped_by):
                 recorder.record(obs, cmd, vu)

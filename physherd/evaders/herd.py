@@ -8,7 +8,7 @@ term that Implicit Control needs (Eq. 9).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -17,8 +17,9 @@ from .base import HerderRepulsion
 from .exponential import Exponential
 from .interaction import interaction_velocity
 from .inverse import Inverse
+from .strombom import StrombomFlock, StrombomParameters
 
-__all__ = ["MODELS", "Herd", "build_herd"]
+__all__ = ["MODELS", "Herd", "build_herd", "strombom_parameters"]
 
 #: Registered behaviour models by name; a new model is one new module here.
 MODELS: dict[str, HerderRepulsion] = {m.name: m for m in (Inverse(), Exponential())}
@@ -40,12 +41,21 @@ class Herd:
         Evader-evader repulsion gain g_j = gamma theta_j [m^2/s].
     min_distance : float
         Distance clamp of every repulsion term [m].
+    noise : float
+        Brownian intensity sigma [m/s/sqrt(s)] of :meth:`velocity` (0: none).
+    rng : numpy.random.Generator, optional
+        The run's generator (needed when ``noise > 0``).
+    call_period : float
+        Simulated time between two calls of :meth:`velocity` [s].
     """
 
     model_ids: np.ndarray
     params: dict[str, np.ndarray]
     gain: np.ndarray
     min_distance: float = 1e-3
+    noise: float = 0.0
+    rng: np.random.Generator | None = None
+    call_period: float = 1.0
 
     def __post_init__(self) -> None:
         self.model_ids = np.asarray(self.model_ids, dtype=np.int8)
@@ -117,16 +127,37 @@ class Herd:
         return interaction_velocity(x, self.gain, self.min_distance, targets)
 
     def velocity(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """The whole herd's f(x, u) (Eq. 4), shape (m, 2), before saturation."""
-        return self.herder_velocity(x, u) + self.interaction(x)
+        """The whole herd's f(x, u) (Eq. 4), shape (m, 2), before saturation.
+
+        With ``noise = sigma > 0`` the Brownian term of
+        ``dx = f dt + sigma dW`` is added: ``sigma xi / sqrt(call_period)``
+        with ``xi ~ N(0, I)`` drawn from ``rng`` (held over the call period, it
+        displaces by ``sigma sqrt(call_period) xi``).  With no noise nothing is drawn.
+        """
+        f = self.herder_velocity(x, u) + self.interaction(x)
+        if self.noise > 0:
+            f = f + (self.noise / np.sqrt(self.call_period)) * self.rng.standard_normal(f.shape)
+        return f
+
+    def controller_model(self) -> "Herd":
+        """The herd as a controller models it: these dynamics without the noise."""
+        return self if self.noise == 0 else replace(self, noise=0.0, rng=None)
 
 
-def build_herd(spec: HerdSpec, rng: np.random.Generator) -> Herd:
+def build_herd(spec: HerdSpec, rng: np.random.Generator, call_period: float = 1.0
+               ) -> Herd | StrombomFlock:
     """The herd of a scenario; draws mixed models and parameter spread from ``rng``.
 
     Draw order (fixed, for reproducibility): model Bernoulli draws (mixed
     herds only), then the theta spread (only when ``spec.spread > 0``).
+    ``call_period`` is the simulated time between two evaluations of the
+    herd's velocity [s] (the noise term and Strömbom's model clock need it).
+    ``"strombom"`` builds a :class:`~physherd.evaders.strombom.StrombomFlock`
+    whose controller surrogate is the Inverse herd of the same spec.
     """
+    if spec.model == "strombom":
+        surrogate = build_herd(replace(spec, model="inverse", noise=0.0), rng)
+        return StrombomFlock(spec.count, strombom_parameters(spec), rng, call_period, surrogate)
     m = spec.count
     if spec.model == "mix":
         ids = (rng.random(m) < spec.mix_probability).astype(np.int8)
@@ -146,4 +177,10 @@ def build_herd(spec: HerdSpec, rng: np.random.Generator) -> Herd:
         "beta": np.where(is_exp, spec.exponential_beta, nan),
     }
     gain = spec.repulsion_gain * factor  # g_j = gamma theta_j scales with theta_j
-    return Herd(ids, params, gain, spec.min_distance)
+    return Herd(ids, params, gain, spec.min_distance, spec.noise, rng, call_period)
+
+
+def strombom_parameters(spec: HerdSpec) -> StrombomParameters:
+    """The ``herd.strombom_*`` keys of a spec as :class:`StrombomParameters`."""
+    return StrombomParameters(**{f: getattr(spec, f"strombom_{f}")
+                                 for f in StrombomParameters.__dataclass_fields__})

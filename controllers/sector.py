@@ -1,0 +1,143 @@
+"""Online target selection in static angular sectors (after Auletta et al. 2022).
+
+Auletta, Fiore, Richardson, di Bernardo, "Herding stochastic autonomous agents
+via local control rules and online target selection strategies", Autonomous
+Robots (2022).  The plane around the goal x* is split into n equal angular
+sectors, one per herder: herder k owns the bearings
+``[phi_0 + 2 pi k / n, phi_0 + 2 pi (k + 1) / n)`` about x*.  Each period
+herder k
+
+* selects, among the evaders of its sector outside the goal region
+  ``|x_j - x*| > rho_g``, the one farthest from x* (the paper's static-sector
+  strategy with the farthest-target rule),
+* moves to the point ``xi`` behind it on the line from the goal,
+  ``P_k = x_t + xi (x_t - x*) / |x_t - x*|``, so that its repulsion pushes
+  the target toward x*,
+* and with no such evader waits at its rest point ``x* + (rho_g + xi) e_k``
+  on its sector's bisector ``e_k``.
+
+The herder's velocity is the proportional law ``udot_k = sat(k_p (P_k - u_k), v_max)``.
+``phi_0`` is fixed at the first call so that sector 0 is centred on the first
+herder's bearing about x* (``phi_0 = bearing(u_0 - x*) - pi / n``): with the
+herders evenly spread, each starts in its own sector.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from physherd.observation import Command, Observation
+
+from .implicit import saturate
+from .strombom import target_assignment
+
+__all__ = ["SectorGains", "sector_of", "sector_targets", "sector_velocity", "SectorController"]
+
+
+@dataclass(frozen=True)
+class SectorGains:
+    """Parameters of the sector rule (SI).
+
+    Attributes
+    ----------
+    goal_radius : float
+        rho_g: evaders closer than this to x* are not selected [m].
+    standoff : float
+        xi: distance behind the target a herder goes to [m].
+    gain : float
+        k_p of the herder's proportional law [1/s].
+    """
+
+    goal_radius: float = 10.0
+    standoff: float = 5.0
+    gain: float = 1.0
+
+
+def sector_of(points: np.ndarray, goal: np.ndarray, n: int, phi0: float) -> np.ndarray:
+    """The sector index ``floor(n ((bearing - phi0) mod 2 pi) / 2 pi)`` of each point about x*."""
+    rel = points - goal
+    bearing = np.mod(np.arctan2(rel[:, 1], rel[:, 0]) - phi0, 2.0 * np.pi)
+    return np.minimum((bearing * n / (2.0 * np.pi)).astype(np.intp), n - 1)
+
+
+def sector_targets(x: np.ndarray, goal: np.ndarray, n: int, phi0: float, g: SectorGains
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """Each herder's target point and selected evader (-1 when it waits).
+
+    Returns
+    -------
+    targets : ndarray, shape (n, 2)
+    selected : ndarray of int, shape (n,)
+    """
+    rel = x - goal
+    dist = np.sqrt(np.einsum("ij,ij->i", rel, rel))
+    sector = sector_of(x, goal, n, phi0)
+    eligible = dist > g.goal_radius
+    key = np.where((sector[None, :] == np.arange(n)[:, None]) & eligible[None, :],
+                   dist[None, :], -1.0)
+    pick = np.argmax(key, axis=1)
+    found = key[np.arange(n), pick] >= 0.0
+    unit = rel[pick] / np.maximum(dist[pick], 1e-12)[:, None]
+    push = x[pick] + g.standoff * unit
+    mid = phi0 + 2.0 * np.pi * (np.arange(n) + 0.5) / n
+    rest = goal + (g.goal_radius + g.standoff) * np.column_stack([np.cos(mid), np.sin(mid)])
+    return np.where(found[:, None], push, rest), np.where(found, pick, -1)
+
+
+def sector_velocity(x: np.ndarray, u: np.ndarray, goal: np.ndarray, phi0: float,
+                    v_max: float, g: SectorGains) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``udot_k = sat(k_p (P_k - u_k), v_max)`` toward each herder's target.
+
+    Returns
+    -------
+    velocity : ndarray, shape (n, 2)
+        Saturated at v_max [m/s].
+    targets : ndarray, shape (n, 2)
+        P_k [m].
+    selected : ndarray of int, shape (n,)
+        Each herder's target evader (-1: waiting at its rest point).
+    """
+    targets, selected = sector_targets(x, goal, len(u), phi0, g)
+    return saturate(g.gain * (targets - u), v_max), targets, selected
+
+
+class SectorController:
+    """Static angular sectors with online farthest-target selection (module docstring).
+
+    Parameters
+    ----------
+    gains : SectorGains
+    v_max : float
+        Herder speed limit [m/s].
+
+    Attributes
+    ----------
+    phi0 : float or None
+        The sectors' start bearing (set at the first call).
+    selected_ : ndarray of int, shape (n,)
+        Each herder's target in the last period (-1: waiting).
+    targets_ : ndarray, shape (n, 2)
+        Their target points in the last period [m].
+    """
+
+    def __init__(self, gains: SectorGains, v_max: float) -> None:
+        self.gains = gains
+        self.v_max = v_max
+        self.phi0: float | None = None
+
+    def velocity(self, x: np.ndarray, u: np.ndarray, goal: np.ndarray) -> np.ndarray:
+        """Herder velocities [m/s] for evaders ``x``, herders ``u`` and goal x*."""
+        if self.phi0 is None:
+            first = u[0] - goal
+            self.phi0 = float(np.arctan2(first[1], first[0])) - np.pi / len(u)
+        v, self.targets_, self.selected_ = sector_velocity(x, u, goal, self.phi0, self.v_max,
+                                                           self.gains)
+        return v
+
+    def act(self, herd: object, obs: Observation, rng: np.random.Generator) -> Command:
+        """One control period: the herders' velocities from the observation (no draws)."""
+        v = self.velocity(obs.evaders, obs.herders, obs.reference)
+        chosen = self.selected_[self.selected_ >= 0]
+        return Command(velocity=v, assignment=target_assignment(self.targets_, chosen))
