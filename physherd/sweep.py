@@ -143,19 +143,23 @@ def parse_seeds(text: str) -> list[int]:
 
 
 def run_name(s: Scenario) -> str:
-    """``<model>_m<M>_n<N>_seed<S>_<backend>``, plus ``_<assignment>`` if not the paper's
-    and ``_regroup<R>`` with regrouping (``controller.regroup_radius = R``)."""
+    """``<model>_m<M>_n<N>_seed<S>_<backend>``, plus ``_<assignment>`` if not the paper's,
+    ``_regroup<R>`` with regrouping (``controller.regroup_radius = R``) and
+    ``_<controller>`` for a controller other than ``implicit``."""
     name = f"{s.herd.model}_m{s.herd.count}_n{s.herders.count}_seed{s.seed}_{s.backend}"
     if s.controller.assignment != "paper":
         name += f"_{s.controller.assignment}"
     if s.controller.regroup_radius > 0:
         name += f"_regroup{s.controller.regroup_radius:g}"
+    if s.controller.kind != "implicit":
+        name += f"_{s.controller.kind}"
     return name
 
 
 def expand_grid(base: Scenario, out: str | Path, *, models: Sequence[str],
                 evaders: Sequence[int], herders: Sequence[int], seeds: Sequence[int],
                 backends: Sequence[str], assignments: Sequence[str] = ("paper",),
+                controllers: Sequence[str] = ("implicit",),
                 trajectory: bool = False) -> list[RunTask]:
     """Every combination of the lists as one :class:`RunTask` over ``base``.
 
@@ -165,11 +169,11 @@ def expand_grid(base: Scenario, out: str | Path, *, models: Sequence[str],
         If a combination is not a valid scenario (unknown model or backend, ...).
     """
     tasks = []
-    for backend, assignment, model, m, n, seed in product(backends, assignments, models,
-                                                          evaders, herders, seeds):
+    for backend, kind, assignment, model, m, n, seed in product(
+            backends, controllers, assignments, models, evaders, herders, seeds):
         s = base.replace({"backend": backend, "controller.assignment": assignment,
-                          "herd.model": model, "herd.count": m, "herders.count": n,
-                          "seed": seed})
+                          "controller.kind": kind, "herd.model": model, "herd.count": m,
+                          "herders.count": n, "seed": seed})
         tasks.append(RunTask(run_name(s), str(out), s.to_dict(), trajectory))
     names = [t.name for t in tasks]
     if len(set(names)) != len(names):

@@ -11,7 +11,7 @@ from typing import Any, Iterator
 
 from ..errors import ConfigError
 from ..paper import TABLE2_EVADERS, TABLE2_HERDERS
-from ..scenario import ASSIGNMENTS, BACKENDS, HERD_MODELS
+from ..scenario import ASSIGNMENTS, BACKENDS, CONTROLLER_KINDS, HERD_MODELS
 
 __all__ = ["register", "cmd_sweep"]
 
@@ -36,6 +36,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help=f"world(s): {', '.join(BACKENDS)} (default: the base scenario's)")
     p.add_argument("--assignment", dest="assignments", default="paper", metavar="LIST",
                    help=f"assignment method(s): {', '.join(ASSIGNMENTS)} (default paper)")
+    p.add_argument("--controllers", metavar="LIST",
+                   help=f"controller(s): {', '.join(CONTROLLER_KINDS)} (default: the base "
+                        "scenario's)")
     p.add_argument("--scenario", metavar="FILE.toml", help="base scenario for every run")
     p.add_argument("--duration", type=float, metavar="SECONDS", help="simulated time (default 400)")
     p.add_argument("--dt", type=float, metavar="SECONDS", help="control period T (default 0.04)")
@@ -88,6 +91,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         seeds=parse_seeds(args.seeds),
         backends=parse_list(args.backends, "--backend") if args.backends else [base.backend],
         assignments=parse_list(args.assignments, "--assignment"),
+        controllers=(parse_list(args.controllers, "--controllers") if args.controllers
+                     else [base.controller.kind]),
         trajectory=args.trajectory)
     if args.jobs < 1:
         raise ConfigError(f"--jobs must be >= 1, got {args.jobs}")
