@@ -26,13 +26,17 @@ from __future__ import annotations
 
 import threading
 import warnings
+from collections.abc import Callable
 
 import numpy as np
 
-__all__ = ["DEFAULT_KMEANS", "KMEANS_BACKENDS", "kmeans", "lloyd_kmeans", "sklearn_kmeans"]
+from .registry import Registry
 
-#: ``controller.kmeans`` choices.
-KMEANS_BACKENDS = ("sklearn", "numpy")
+__all__ = ["DEFAULT_KMEANS", "KMEANS", "kmeans", "lloyd_kmeans", "sklearn_kmeans"]
+
+#: KMeans implementations by name (``controller.kmeans``): ``f(pts, k, n_init, seed) -> centres``.
+KMEANS: Registry[Callable[[np.ndarray, int, int, int], np.ndarray]] = Registry(
+    "KMeans implementation")
 
 #: The default ``controller.kmeans``: scikit-learn's algorithm in numpy.
 DEFAULT_KMEANS = "numpy"
@@ -55,7 +59,8 @@ def _expanded_sq_dist(a: np.ndarray, b: np.ndarray, bb: np.ndarray) -> np.ndarra
     d = -2.0 * (a @ b.T)
     d += np.einsum("ij,ij->i", a, a)[:, None]
     d += bb[None, :]
-    return np.maximum(d, 0.0, out=d)
+    clipped: np.ndarray = np.maximum(d, 0.0, out=d)
+    return clipped
 
 
 def _plusplus(x: np.ndarray, k: int, rs: np.random.RandomState) -> np.ndarray:
@@ -91,7 +96,8 @@ def _nearest(x: np.ndarray, centres: np.ndarray) -> np.ndarray:
     """Nearest centre of each point by ``|c|^2 - 2 x.c`` (scikit-learn's Lloyd step)."""
     d = -2.0 * (x @ centres.T)
     d += np.einsum("ij,ij->i", centres, centres)[None, :]
-    return np.argmin(d, axis=1)
+    nearest: np.ndarray = np.argmin(d, axis=1)
+    return nearest
 
 
 def _relocate_empty(x: np.ndarray, old: np.ndarray, labels: np.ndarray, sums: np.ndarray,
@@ -123,7 +129,8 @@ def _lloyd(x: np.ndarray, centres: np.ndarray, tol: float,
     for _ in range(max_iter):
         labels = _nearest(x, centres)
         counts = np.bincount(labels, minlength=k).astype(float)
-        sums = np.column_stack([np.bincount(labels, x[:, 0], k), np.bincount(labels, x[:, 1], k)])
+        sums: np.ndarray = np.column_stack([np.bincount(labels, x[:, 0], k),
+                                            np.bincount(labels, x[:, 1], k)])
         _relocate_empty(x, centres, labels, sums, counts)
         full = counts > 0
         sums[full] *= (1.0 / counts[full])[:, None]
@@ -173,7 +180,8 @@ def lloyd_kmeans(pts: np.ndarray, k: int, n_init: int, seed: int) -> np.ndarray:
         if best is None or inertia < best[0]:
             best = (inertia, centres)
     assert best is not None
-    return best[1] + mean
+    result: np.ndarray = best[1] + mean
+    return result
 
 
 _LOCAL = threading.local()
@@ -188,10 +196,17 @@ def _random_state(seed: int) -> np.random.RandomState:
     return rs
 
 
-_BACKENDS = {"sklearn": sklearn_kmeans, "numpy": lloyd_kmeans}
+KMEANS.register("sklearn", sklearn_kmeans)
+KMEANS.register("numpy", lloyd_kmeans)
 
 
 def kmeans(pts: np.ndarray, k: int, n_init: int, seed: int, backend: str = DEFAULT_KMEANS
            ) -> np.ndarray:
-    """KMeans centres of ``pts`` with the chosen implementation (:data:`KMEANS_BACKENDS`)."""
-    return _BACKENDS[backend](pts, k, n_init, seed)
+    """KMeans centres of ``pts`` (h, 2) with the implementation ``backend`` (:data:`KMEANS`).
+
+    Raises
+    ------
+    ParameterError
+        If ``backend`` is not a registered implementation.
+    """
+    return KMEANS.get(backend)(pts, k, n_init, seed)

@@ -25,13 +25,14 @@ herders evenly spread, each starts in its own sector.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any, ClassVar
 
 import numpy as np
 
-from physherd.observation import Command, Observation
-
-from .implicit import saturate
-from .strombom import target_assignment
+from .geometry import saturate
+from .interface import Command, EvaderModel, Observation
+from .registry import Parameter, register_controller
+from .strombom import gain_parameters, gains_of, target_assignment
 
 __all__ = ["SectorGains", "sector_of", "sector_targets", "sector_velocity", "SectorController"]
 
@@ -53,6 +54,13 @@ class SectorGains:
     goal_radius: float = 10.0
     standoff: float = 5.0
     gain: float = 1.0
+
+
+_DOCS = {
+    "goal_radius": ("m", "rho_g: evaders this close to x* are not selected as targets"),
+    "standoff": ("m", "xi: distance behind its target a herder goes to, on the line from x*"),
+    "gain": ("1/s", "k_p of the herder's law udot = sat(k_p (P - u), v_max)"),
+}
 
 
 def sector_of(points: np.ndarray, goal: np.ndarray, n: int, phi0: float) -> np.ndarray:
@@ -103,14 +111,14 @@ def sector_velocity(x: np.ndarray, u: np.ndarray, goal: np.ndarray, phi0: float,
     return saturate(g.gain * (targets - u), v_max), targets, selected
 
 
+@register_controller("sector")
 class SectorController:
     """Static angular sectors with online farthest-target selection (module docstring).
 
-    Parameters
-    ----------
-    gains : SectorGains
-    v_max : float
-        Herder speed limit [m/s].
+    Registered as ``controller.kind = "sector"``; constructed without
+    arguments, :meth:`reset` reads :class:`SectorGains` from the scenario keys
+    ``controller.sector_<name>`` and v_max from ``herders.v_max``.
+    Model-free: it ignores the evader model and draws nothing.
 
     Attributes
     ----------
@@ -122,10 +130,19 @@ class SectorController:
         Their target points in the last period [m].
     """
 
-    def __init__(self, gains: SectorGains, v_max: float) -> None:
-        self.gains = gains
+    parameters: ClassVar[tuple[Parameter, ...]] = gain_parameters(
+        SectorGains, _DOCS, ("gain",))
+
+    def __init__(self, gains: SectorGains | None = None, v_max: float = 4.0) -> None:
+        self.gains = gains if gains is not None else SectorGains()
         self.v_max = v_max
         self.phi0: float | None = None
+
+    def reset(self, scenario: Any, rng: np.random.Generator, model: EvaderModel) -> None:
+        """Read the gains and v_max from ``scenario``; the sectors are fixed at the first act."""
+        self.gains = gains_of(SectorGains, scenario.controller, "sector_")
+        self.v_max = scenario.herders.v_max
+        self.phi0 = None
 
     def velocity(self, x: np.ndarray, u: np.ndarray, goal: np.ndarray) -> np.ndarray:
         """Herder velocities [m/s] for evaders ``x``, herders ``u`` and goal x*."""
@@ -136,8 +153,9 @@ class SectorController:
                                                            self.gains)
         return v
 
-    def act(self, herd: object, obs: Observation, rng: np.random.Generator) -> Command:
+    def act(self, observation: Observation) -> Command:
         """One control period: the herders' velocities from the observation (no draws)."""
+        obs = observation
         v = self.velocity(obs.evaders, obs.herders, obs.reference)
         chosen = self.selected_[self.selected_ >= 0]
         return Command(velocity=v, assignment=target_assignment(self.targets_, chosen))

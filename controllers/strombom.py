@@ -43,14 +43,15 @@ radius sets how early before the goal they start leaving.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
+from typing import Any, ClassVar
 
 import numpy as np
 
-from physherd.observation import Command, Observation
-
 from .assignment import Assignment
-from .implicit import saturate
+from .geometry import saturate
+from .interface import Command, EvaderModel, Observation
+from .registry import Parameter, register_controller
 
 
 def unit_rows(v: np.ndarray) -> np.ndarray:
@@ -59,17 +60,18 @@ def unit_rows(v: np.ndarray) -> np.ndarray:
     return v / np.where(n > 0, n, 1.0)[:, None]
 
 __all__ = ["StrombomGains", "strombom_targets", "strombom_velocity", "slot_angles",
-           "nearest_slot", "detour", "StrombomController", "target_assignment"]
+           "nearest_slot", "detour", "StrombomController", "target_assignment", "gain_parameters",
+           "gains_of"]
 
 
 @dataclass(frozen=True)
 class StrombomGains:
-    """Parameters of the shepherd rule (SI).
+    """Parameters of the shepherd rule (SI; scenario keys ``controller.strombom_<name>``).
 
     Attributes
     ----------
     r_a : float
-        The evaders' repulsion radius the rule scales with [m] (paper 2 units = 2 m).
+        The evaders' repulsion radius the rule scales with [m] (paper 2 units = 1 m).
     arc : float
         Total angle of the driving arc the n slots spread over [rad].
     stop_factor : float
@@ -87,14 +89,46 @@ class StrombomGains:
         Holding herders also resume when an evader is farther than f(N) from G.
     """
 
-    r_a: float = 2.0
-    arc: float = np.pi / 2
+    r_a: float = 1.0
+    arc: float = float(np.pi / 2)
     stop_factor: float = 3.0
-    hold_radius: float = 0.0
+    hold_radius: float = 10.0
     approach_time: float = 0.5
-    hold_distance: float = 70.0
+    hold_distance: float = 50.0
     resume_radius: float = 15.0
-    resume_collect: bool = False
+    resume_collect: bool = True
+
+
+_DOCS = {
+    "r_a": ("m", "r_a the rule scales with: f(N) = r_a N^(2/3), drive r_a sqrt(N) behind G"),
+    "arc": ("rad", "total angle of the driving arc the n herders' slots spread over"),
+    "stop_factor": ("", "a herder stands still with an evader within stop_factor r_a (paper 3)"),
+    "hold_radius": ("m", "a collected herd whose centre is this close to x* is held (0: never)"),
+    "approach_time": ("s", "a herder slows down within v_max approach_time of its target"),
+    "hold_distance": ("m", "distance from the herd's centre the herders retreat to when holding"),
+    "resume_radius": ("m", "holding herders drive again when the centre is farther from x*"),
+    "resume_collect": ("", "holding herders also resume when an evader is beyond f(N)"),
+}
+
+
+def gain_parameters(gains: type, docs: dict[str, tuple[str, str]],
+                    positive: tuple[str, ...]) -> tuple[Parameter, ...]:
+    """The scenario parameters of a gains dataclass: one :class:`Parameter` per field."""
+    out = []
+    for f in fields(gains):
+        unit, doc = docs[f.name]
+        if isinstance(f.default, bool):
+            out.append(Parameter(f.name, f.default, unit, doc))
+        elif f.name in positive:
+            out.append(Parameter(f.name, f.default, unit, doc, positive=True))
+        else:
+            out.append(Parameter(f.name, f.default, unit, doc, minimum=0.0))
+    return tuple(out)
+
+
+def gains_of(gains: type, spec: Any, prefix: str) -> Any:
+    """A gains dataclass filled from ``spec.<prefix><field>`` (a scenario's controller section)."""
+    return gains(**{f.name: getattr(spec, f"{prefix}{f.name}") for f in fields(gains)})
 
 
 def slot_angles(behind: float, n: int, arc: float) -> np.ndarray:
@@ -210,14 +244,14 @@ def strombom_velocity(x: np.ndarray, u: np.ndarray, goal: np.ndarray, v_max: flo
     return v, targets, collecting, furthest
 
 
+@register_controller("strombom")
 class StrombomController:
     """Strömbom's shepherd for n herders, with the goal hold (module docstring).
 
-    Parameters
-    ----------
-    gains : StrombomGains
-    v_max : float
-        Herder speed limit [m/s].
+    Registered as ``controller.kind = "strombom"``; constructed without
+    arguments, :meth:`reset` reads :class:`StrombomGains` from the scenario
+    keys ``controller.strombom_<name>`` and v_max from ``herders.v_max``.
+    Model-free: it ignores the evader model and draws nothing.
 
     Attributes
     ----------
@@ -229,9 +263,18 @@ class StrombomController:
         Their target points in the last period [m].
     """
 
-    def __init__(self, gains: StrombomGains, v_max: float) -> None:
-        self.gains = gains
+    parameters: ClassVar[tuple[Parameter, ...]] = gain_parameters(
+        StrombomGains, _DOCS, ("r_a", "approach_time"))
+
+    def __init__(self, gains: StrombomGains | None = None, v_max: float = 4.0) -> None:
+        self.gains = gains if gains is not None else StrombomGains()
         self.v_max = v_max
+        self.holding = False
+
+    def reset(self, scenario: Any, rng: np.random.Generator, model: EvaderModel) -> None:
+        """Read the gains and v_max from ``scenario``; start not holding."""
+        self.gains = gains_of(StrombomGains, scenario.controller, "strombom_")
+        self.v_max = scenario.herders.v_max
         self.holding = False
 
     def velocity(self, x: np.ndarray, u: np.ndarray, goal: np.ndarray) -> np.ndarray:
@@ -251,8 +294,9 @@ class StrombomController:
             v = saturate((self.targets_ - u) / g.approach_time, self.v_max)
         return v
 
-    def act(self, herd: object, obs: Observation, rng: np.random.Generator) -> Command:
+    def act(self, observation: Observation) -> Command:
         """One control period: the herders' velocities from the observation (no draws)."""
+        obs = observation
         v = self.velocity(obs.evaders, obs.herders, obs.reference)
         chosen = self.furthest_[self.collecting_]
         return Command(velocity=v, assignment=target_assignment(self.targets_, chosen))

@@ -143,25 +143,27 @@ def parse_seeds(text: str) -> list[int]:
 
 
 def run_name(s: Scenario) -> str:
-    """``<model>_m<M>_n<N>_seed<S>_<backend>``, plus ``_<assignment>`` if not the paper's,
-    ``_regroup<R>`` with regrouping (``controller.regroup_radius = R``) and
-    ``_<controller>`` for a controller other than ``implicit``."""
+    """``<model>_m<M>_n<N>_seed<S>_<backend>``, plus ``_<controller>`` if not ``implicit``,
+    ``_<assignment>`` if not the paper's and ``_regroup<R>`` with regrouping
+    (``controller.regroup_radius = R``)."""
     name = f"{s.herd.model}_m{s.herd.count}_n{s.herders.count}_seed{s.seed}_{s.backend}"
+    if s.controller.kind != "implicit":
+        name += f"_{s.controller.kind}"
     if s.controller.assignment != "paper":
         name += f"_{s.controller.assignment}"
     if s.controller.regroup_radius > 0:
         name += f"_regroup{s.controller.regroup_radius:g}"
-    if s.controller.kind != "implicit":
-        name += f"_{s.controller.kind}"
     return name
 
 
 def expand_grid(base: Scenario, out: str | Path, *, models: Sequence[str],
                 evaders: Sequence[int], herders: Sequence[int], seeds: Sequence[int],
                 backends: Sequence[str], assignments: Sequence[str] = ("paper",),
-                controllers: Sequence[str] = ("implicit",),
+                controllers: Sequence[str] | None = None,
                 trajectory: bool = False) -> list[RunTask]:
     """Every combination of the lists as one :class:`RunTask` over ``base``.
+
+    ``controllers`` (``controller.kind``) defaults to the base scenario's.
 
     Raises
     ------
@@ -169,11 +171,13 @@ def expand_grid(base: Scenario, out: str | Path, *, models: Sequence[str],
         If a combination is not a valid scenario (unknown model or backend, ...).
     """
     tasks = []
-    for backend, kind, assignment, model, m, n, seed in product(
-            backends, controllers, assignments, models, evaders, herders, seeds):
-        s = base.replace({"backend": backend, "controller.assignment": assignment,
-                          "controller.kind": kind, "herd.model": model, "herd.count": m,
-                          "herders.count": n, "seed": seed})
+    kinds = list(controllers) if controllers else [base.controller.kind]
+    for kind, backend, assignment, model, m, n, seed in product(
+            kinds, backends, assignments, models, evaders, herders, seeds):
+        s = base.replace({"backend": backend, "controller.kind": kind,
+                          "controller.assignment": assignment,
+                          "herd.model": model, "herd.count": m, "herders.count": n,
+                          "seed": seed})
         tasks.append(RunTask(run_name(s), str(out), s.to_dict(), trajectory))
     names = [t.name for t in tasks]
     if len(set(names)) != len(names):
@@ -240,12 +244,14 @@ def execute(task: RunTask) -> RunOutcome:
     run (non-finite state) leaves no run folder and is reported as a failed
     :class:`RunOutcome`.  Sets the process's thread pools to one thread.
     """
+    from .registry import load_plugins
     from .runner import run_to_folder
     from .runtime import limit_threads
 
     tmp = Path(task.out) / f"{_tmp_prefix(task.name)}{os.getpid()}-{uuid.uuid4().hex[:8]}"
     try:
         limit_threads(1)
+        load_plugins()  # the components that $PHYSHERD_PLUGINS names, in this worker too
         scenario = Scenario.from_dict(task.scenario, source=task.name)
         result = run_to_folder(scenario, tmp, trajectory=task.trajectory)
         if not result.complete:

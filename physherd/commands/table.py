@@ -8,6 +8,7 @@ __all__ = ["register", "cmd_table"]
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``physherd table`` (tabulate a sweep folder) to the subcommands."""
     p = sub.add_parser("table", help="Table 2 from a sweep folder, beside the paper's",
                        description="Build the paper's Table 2 (L_mu | L_sigma in the paper's "
                                    "units, coloured by Definition 1) from the metrics.json "
@@ -19,17 +20,29 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="one markdown table with the groups (e.g. assignments) side by side")
     p.add_argument("--paper-failures", action="store_true",
                    help="with --compare: only the cells the paper colours yellow or red")
+    p.add_argument("--metric", default="definition1", metavar="NAME",
+                   help="the metric to show and colour by: definition1 (L_mu | L_sigma, the "
+                        "paper's colours; default) or a task metric, chi_final, chi_mean, "
+                        "goal_time, path_length, control_effort (one table, the groups, e.g. "
+                        "controllers, side by side)")
     p.add_argument("--out", metavar="FILE", help="write to FILE instead of stdout")
     p.set_defaults(func=cmd_table)
 
 
 def cmd_table(args: argparse.Namespace) -> int:
+    """Run ``physherd table``; returns the exit code (bad input raises ConfigError)."""
     from ..io import atomic_write
     from ..table import compare, group_runs, load_runs, render
 
     runs = [r for d in args.dirs for r in load_runs(d)]
-    groups = group_runs(runs)
-    text = compare(groups, args.paper_failures) if args.compare else render(groups, args.format)
+    if args.metric != "definition1":
+        from ..task_table import task_table
+
+        text = task_table(runs, args.metric, args.format)
+    else:
+        groups = group_runs(runs)
+        text = (compare(groups, args.paper_failures) if args.compare
+                else render(groups, args.format))
     if args.out:
         atomic_write(args.out, lambda fh: fh.write(text.encode("utf-8")))
     else:

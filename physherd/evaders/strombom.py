@@ -29,12 +29,17 @@ Parameters from the paper (agent units, one step per time unit): r_a = 2,
 rho_a = 2, c = 1.05, rho_s = 1, r_s = 65, h = 0.5, e = 0.3, delta = 1,
 graze = 0.05; the shepherd steps delta_s = 1.5.
 
-SI conversion (``herd.strombom_*``): one agent unit is ``L = 1 m``, so
-r_a = 2 m (two and a half sheep widths: the physics world's sheep are discs
-of 0.4 m radius) and r_s = 65 m.  One model step is ``tau = 0.375 s``, chosen
-so that the paper's shepherd step delta_s = 1.5 L per tau is the herders'
-default speed limit of 4 m/s; the sheep then move at delta L / tau = 8/3 m/s
-(a trot).
+SI conversion (``herd.strombom_*``): one agent unit is ``L = 0.5 m``, so
+r_a = 2 L = 1 m, a sheep's personal space of about one body length (the
+physics world's sheep are discs 0.8 m across, so neighbours at r_a do not
+touch), and r_s = 65 L = 32.5 m.  One model step is ``tau = 0.1875 s``,
+chosen so that the paper's shepherd step delta_s = 1.5 L per tau is the
+herders' default speed limit of 4 m/s; the sheep then move at
+delta L / tau = 8/3 m/s (a trot).  The number of neighbours of the local
+centre of mass is n = 40 (the paper varies n; 40 keeps a 50-agent flock
+cohesive and is local in a 200-agent one).  With L = 1 m instead (r_a = 2 m,
+r_s = 65 m) a flock of 50 left alone at the goal spreads to a radius that
+keeps only 80-95 % of it within 20 m (docs/controllers.md).
 
 Continuous worlds: the herd is evaluated once per control period T (or per
 physics sub-step).  The agents keep their velocity ``speed H'_i`` between
@@ -52,12 +57,21 @@ the paper's Inverse herd with the scenario's ``herd.inverse_theta`` and
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, replace
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from scipy.spatial import cKDTree
 
-__all__ = ["StrombomParameters", "StrombomFlock", "unit_rows", "neighbour_repulsion",
+from controllers.registry import Parameter
+
+from ..registry import register_evader_model
+from .base import HerderRepulsion
+
+if TYPE_CHECKING:
+    from ..scenario import HerdSpec
+
+__all__ = ["Strombom", "StrombomParameters", "StrombomFlock", "unit_rows", "neighbour_repulsion",
            "local_centre_attraction", "herder_repulsion_unit", "random_unit_vectors",
            "strombom_heading", "STROMBOM_MODEL_ID"]
 
@@ -167,7 +181,7 @@ class StrombomParameters:
     Attributes
     ----------
     r_a : float
-        Agent repulsion radius [m] (paper 2).
+        Agent repulsion radius [m] (paper 2 units).
     rho_a : float
         Weight of the agent repulsion (paper 2).
     c : float
@@ -175,7 +189,7 @@ class StrombomParameters:
     neighbours : int
         n, the nearest neighbours of the local centre of mass.
     r_s : float
-        Herder detection radius [m] (paper 65).
+        Herder detection radius [m] (paper 65 units).
     rho_s : float
         Weight of the herder repulsion (paper 1).
     h : float
@@ -185,21 +199,21 @@ class StrombomParameters:
     speed : float
         delta L / tau, the agents' speed [m/s] (8/3 m/s).
     step_time : float
-        tau, the duration of one model step [s] (0.375 s).
+        tau, the duration of one model step [s] (0.1875 s).
     graze : float
         Probability of a grazing step of an agent with no herder within r_s (paper 0.05).
     """
 
-    r_a: float = 2.0
+    r_a: float = 1.0
     rho_a: float = 2.0
     c: float = 1.05
-    neighbours: int = 10
-    r_s: float = 65.0
+    neighbours: int = 40
+    r_s: float = 32.5
     rho_s: float = 1.0
     h: float = 0.5
     e: float = 0.3
     speed: float = 8.0 / 3.0
-    step_time: float = 0.375
+    step_time: float = 0.1875
     graze: float = 0.05
 
 
@@ -296,3 +310,61 @@ class StrombomFlock:
             self._steps += 1
         self._calls += 1
         return self._velocity.copy()
+
+
+_DOCS = {
+    "r_a": ("m", "agent repulsion radius r_a (paper 2 units, 1 unit = 0.5 m)"),
+    "rho_a": ("", "weight rho_a of the agent repulsion R^a (paper 2)"),
+    "c": ("", "weight c of the attraction to the local centre of mass (paper 1.05)"),
+    "neighbours": ("", "n, the nearest neighbours of the local centre of mass"),
+    "r_s": ("m", "herder detection radius r_s (paper 65 units)"),
+    "rho_s": ("", "weight rho_s of the herder repulsion R^s (paper 1)"),
+    "h": ("", "weight h of the previous heading, inertia (paper 0.5)"),
+    "e": ("", "weight e of the noise (paper 0.3)"),
+    "speed": ("m/s", "agent speed delta L / tau (paper delta = 1 unit per step)"),
+    "step_time": ("s", "tau, one model step (the paper's shepherd step 1.5 L per tau = 4 m/s)"),
+    "graze": ("", "probability of a grazing step with no herder within r_s (paper 0.05)"),
+}
+
+
+def _parameter(name: str, default: Any) -> Parameter:
+    unit, doc = _DOCS[name]
+    if name == "neighbours":
+        return Parameter(name, default, unit, doc, minimum=1)
+    if name == "graze":
+        return Parameter(name, default, unit, doc, minimum=0.0, maximum=1.0)
+    if name in ("r_a", "r_s", "speed", "step_time"):
+        return Parameter(name, default, unit, doc, positive=True)
+    return Parameter(name, default, unit, doc, minimum=0.0)
+
+
+@register_evader_model
+class Strombom(HerderRepulsion):
+    """Strömbom's cohesive flock as a ``herd.model`` (module docstring).
+
+    A whole-flock model, not a per-evader herder repulsion:
+    :func:`~physherd.evaders.herd.build_herd` calls :meth:`flock`, which
+    builds a :class:`StrombomFlock`, so the per-evader :meth:`velocity` and
+    :meth:`gradient` of the base class are never used.  Its parameters are
+    the scenario keys ``herd.strombom_<name>`` (:class:`StrombomParameters`).
+    """
+
+    name = "strombom"
+    model_id = STROMBOM_MODEL_ID
+    label = "Strömbom"
+    colour = (140, 86, 75)
+    spread_parameter = ""
+    parameters = tuple(_parameter(f.name, f.default) for f in fields(StrombomParameters))
+
+    def flock(self, spec: HerdSpec, rng: np.random.Generator, call_period: float
+              ) -> StrombomFlock:
+        """The flock of ``spec``; its controller surrogate is the Inverse herd of ``spec``.
+
+        Draws nothing itself (the surrogate draws only with ``herd.spread > 0``).
+        """
+        from .herd import build_herd
+
+        params = StrombomParameters(**{f.name: getattr(spec, f"strombom_{f.name}")
+                                       for f in fields(StrombomParameters)})
+        surrogate = build_herd(replace(spec, model="inverse", noise=0.0), rng)
+        return StrombomFlock(spec.count, params, rng, call_period, surrogate)
