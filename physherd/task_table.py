@@ -1,8 +1,8 @@
 """Task-metric tables: one metric of every run, the groups (e.g. controllers) side by side.
 
-``physherd table DIR --metric NAME`` groups the runs as :mod:`physherd.table`
-does (one group per backend, controller, assignment and any other
-difference) and makes one markdown (or CSV) table: a row per herd cell
+``physherd table DIR --metric NAME`` groups the runs by controller (and any
+other difference between them; what they all share is said once above the
+table) and makes one markdown (or CSV) table: a row per herd cell
 (model, m evaders, n herders), a column per group, each entry the metric's
 mean ± sample standard deviation over the seeds, coloured:
 
@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import csv
 import io
+import json
 import math
 from typing import Any
 
@@ -25,7 +26,7 @@ import numpy as np
 
 from .errors import ConfigError
 from .registry import herd_models
-from .table import _flatten, _label
+from .table import _flatten
 from .scenario import Scenario
 
 __all__ = ["TASK_METRICS", "task_cells", "task_table", "task_colour"]
@@ -39,8 +40,20 @@ Key = tuple[str, int, int]
 
 
 def task_cells(runs: list[dict[str, Any]], metric: str
-               ) -> tuple[list[str], dict[Key, dict[str, list[float | None]]]]:
-    """Per group label and (model, m, n): the metric's value of each seed (None: not reached).
+               ) -> tuple[list[str], dict[Key, dict[str, list[float | None]]], str]:
+    """Per group and (model, m, n): the metric's value of each seed (None: not reached).
+
+    A group is a controller (``controller.kind``) plus whatever else differs
+    between the runs (grid fields aside); what all runs share, where it
+    differs from the defaults, is returned once as a sentence.
+
+    Returns
+    -------
+    labels : list of str
+    cells : dict
+        ``(model, m, n) -> {label: [value per seed]}``.
+    shared : str
+        ``"key=value, ..."`` common to every run (and not the default).
 
     Raises
     ------
@@ -51,22 +64,24 @@ def task_cells(runs: list[dict[str, Any]], metric: str
         raise ConfigError(f"--metric must be one of definition1, {', '.join(TASK_METRICS)}; "
                           f"got {metric!r}")
     defaults = _flatten(Scenario().to_dict())
+    grid = {"seed", "herd.model", "herd.count", "herders.count", "controller.kind"}
+    rows = [(r, _flatten(r["scenario"])) for r in runs if metric in r]
+    if not rows:
+        raise ConfigError(f"no run has the metric {metric!r} (made before it existed?)")
+    diffs = [{k: v for k, v in flat.items() if k not in grid and defaults.get(k) != v}
+             for _, flat in rows]
+    shared = {k: v for k, v in diffs[0].items() if all(d.get(k) == v for d in diffs)}
     cells: dict[Key, dict[str, list[float | None]]] = {}
-    labels: list[str] = []
-    for r in runs:
-        if metric not in r:
-            continue
-        flat = _flatten(r["scenario"])
-        label = _label(flat, defaults)
-        if label not in labels:
-            labels.append(label)
+    for (r, flat), diff in zip(rows, diffs):
+        rest = [f"{k}={json.dumps(v)}" for k, v in sorted(diff.items()) if k not in shared]
+        label = flat.get("controller.kind", "implicit") + (f" ({', '.join(rest)})" if rest else "")
         key = (flat["herd.model"], int(flat["herd.count"]), int(flat["herders.count"]))
         value = r[metric]
         cells.setdefault(key, {}).setdefault(label, []).append(
             None if value is None else float(value))
-    if not cells:
-        raise ConfigError(f"no run has the metric {metric!r} (made before it existed?)")
-    return sorted(labels), cells
+    labels = sorted({g for row in cells.values() for g in row})
+    text = ", ".join(f"{k}={json.dumps(v)}" for k, v in sorted(shared.items()))
+    return labels, cells, text
 
 
 def _summary(values: list[float | None]) -> tuple[float, float, int]:
@@ -107,7 +122,7 @@ def _ordered(cells: dict[Key, Any]) -> list[Key]:
 
 def task_table(runs: list[dict[str, Any]], metric: str, fmt: str = "markdown") -> str:
     """The table of ``metric`` over ``runs`` as ``markdown`` or ``csv`` (module docstring)."""
-    labels, cells = task_cells(runs, metric)
+    labels, cells, shared = task_cells(runs, metric)
     unit = f" [{TASK_METRICS[metric]}]" if TASK_METRICS[metric] else ""
     if fmt == "csv":
         buf = io.StringIO()
@@ -115,7 +130,8 @@ def task_table(runs: list[dict[str, Any]], metric: str, fmt: str = "markdown") -
         w.writerow(["model", "m", "n", "group", "seeds", "reached", f"{metric}_mean",
                     f"{metric}_std", "colour"])
     elif fmt == "markdown":
-        out = [f"{metric}{unit}: mean ± sample std over seeds.\n",
+        common = f" Every run: {shared}." if shared else ""
+        out = [f"{metric}{unit}: mean ± sample std over seeds.{common}\n",
                "| model | m | n | " + " | ".join(labels) + " |",
                "|---|---:|---:|" + "---|" * len(labels)]
     else:

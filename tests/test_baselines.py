@@ -190,3 +190,24 @@ def test_every_controller_herd_and_robot_runs_and_repeats_bit_for_bit(kind, mode
         np.testing.assert_array_equal(a[key], b[key], err_msg=key)
     assert np.all(np.isfinite(a["herders"]))
     assert np.abs(a["herders"][-1] - a["herders"][0]).max() > 0  # the herders moved
+
+
+def _fake_run(kind: str, seed: int, chi: float, goal_time: float | None) -> dict:
+    s = Scenario(seed=seed).replace({"controller.kind": kind})
+    return {"scenario": s.to_dict(), "chi_final": chi, "goal_time": goal_time,
+            "path_length": 100.0 if kind == "sector" else 50.0}
+
+
+def test_task_table_colours_by_the_chosen_metric(tmp_path):
+    from physherd.cli import main
+    from physherd.task_table import task_table
+
+    runs = [_fake_run("sector", 0, 0.96, 10.0), _fake_run("sector", 1, 0.86, None),
+            _fake_run("strombom", 0, 0.2, None), _fake_run("strombom", 1, 0.4, None)]
+    chi = task_table(runs, "chi_final")
+    assert "🟢 0.91 ± 0.071" in chi and "🔴 0.3 ± 0.14" in chi  # means 0.91 and 0.3
+    goal = task_table(runs, "goal_time")
+    assert "🟡 10 (1/2)" in goal and "🔴 never" in goal
+    path = task_table(runs, "path_length", "csv").splitlines()
+    assert path[1].endswith("red") and path[2].endswith("green")  # sector longest, strombom shortest
+    assert main(["table", str(tmp_path), "--metric", "chi_final"]) == 2  # no runs: one line, exit 2

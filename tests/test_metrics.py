@@ -39,3 +39,45 @@ def test_escape_count_uses_final_state():
     x[0] = [100.0, 0.0]
     acc.update(1.0, x, np.zeros(2), np.zeros((10, 2)), np.zeros((1, 2)))
     assert acc.result()["escaped"] == 1
+
+
+def test_task_metrics_on_a_synthetic_run():
+    from physherd.metrics import goal_fraction
+
+    spec = MetricsSpec(goal_radius=10.0, goal_fraction=0.75)
+    acc = MetricsAccumulator(spec, (0.0, 2.0))
+    ref = np.zeros(2)
+    v = np.zeros((4, 2))
+    far = np.array([[0.0, 0.0], [5.0, 0.0], [0.0, 20.0], [30.0, 0.0]])  # chi = 1/2
+    near = np.array([[0.0, 0.0], [5.0, 0.0], [0.0, 9.0], [30.0, 0.0]])  # chi = 3/4
+    herders = [np.array([[0.0, 0.0]]), np.array([[3.0, 4.0]]), np.array([[3.0, 4.0]])]
+    commands = [np.array([[3.0, 4.0]]), np.array([[0.0, 2.0]]), None]  # none after the last
+    for t, x, u, c in zip([0.0, 1.0, 2.0], [far, near, near], herders, commands):
+        acc.update(t, x, ref, v, v[:1], u, c)
+    r = acc.result()
+    assert goal_fraction(far, ref, 10.0) == 0.5
+    assert r["chi_final"] == 0.75 and r["goal_time"] == 1.0
+    assert r["chi_mean"] == pytest.approx((0.5 + 0.75 + 0.75) / 3)
+    assert r["chi_t"] == [0.0, 1.0, 2.0] and r["chi"] == [0.5, 0.75, 0.75]
+    assert r["path_length"] == pytest.approx(5.0)  # (0,0) -> (3,4), then still
+    assert r["control_effort"] == pytest.approx(25.0 * 1.0 + 4.0 * 1.0)  # sum |udot|^2 dt
+
+
+def test_goal_time_is_none_when_never_reached():
+    acc = MetricsAccumulator(MetricsSpec(), (0.0, 1.0))
+    x = np.full((5, 2), 100.0)
+    acc.update(0.0, x, np.zeros(2), np.zeros((5, 2)), np.zeros((1, 2)))
+    r = acc.result()
+    assert r["goal_time"] is None and r["chi_final"] == 0.0
+
+
+@pytest.mark.parametrize("key,value", [("metrics.goal_radius", 0.0),
+                                       ("metrics.goal_fraction", 1.5),
+                                       ("herd.noise", -1.0),
+                                       ("controller.strombom_r_a", 0.0),
+                                       ("herd.strombom_graze", 2.0)])
+def test_bad_task_and_baseline_parameters_are_refused(key, value):
+    from physherd import ConfigError, Scenario
+
+    with pytest.raises(ConfigError, match=key.split(".")[1]):
+        Scenario().replace({key: value})
