@@ -13,8 +13,11 @@ herder k
 * moves to the point ``xi`` behind it on the line from the goal,
   ``P_k = x_t + xi (x_t - x*) / |x_t - x*|``, so that its repulsion pushes
   the target toward x*,
-* and with no such evader waits at its rest point ``x* + (rho_g + xi) e_k``
-  on its sector's bisector ``e_k``.
+* and with no such evader waits at its rest point ``x* + r_w e_k`` on its
+  sector's bisector ``e_k``, ``r_w = rest_radius`` (physherd's choice: far
+  enough out, 60 m, that a waiting herder does not repel the evaders already
+  at the goal; the long-range repulsion of the Inverse model and Strömbom's
+  detection radius r_s = 32.5 m would push them out from ``rho_g + xi``).
 
 The herder's velocity is the proportional law ``udot_k = sat(k_p (P_k - u_k), v_max)``.
 ``phi_0`` is fixed at the first call so that sector 0 is centred on the first
@@ -49,17 +52,21 @@ class SectorGains:
         xi: distance behind the target a herder goes to [m].
     gain : float
         k_p of the herder's proportional law [1/s].
+    rest_radius : float
+        r_w: distance from x* of a waiting herder's rest point [m].
     """
 
     goal_radius: float = 10.0
     standoff: float = 5.0
     gain: float = 1.0
+    rest_radius: float = 60.0
 
 
 _DOCS = {
     "goal_radius": ("m", "rho_g: evaders this close to x* are not selected as targets"),
     "standoff": ("m", "xi: distance behind its target a herder goes to, on the line from x*"),
     "gain": ("1/s", "k_p of the herder's law udot = sat(k_p (P - u), v_max)"),
+    "rest_radius": ("m", "distance from x* of the rest point of a herder with no target"),
 }
 
 
@@ -90,7 +97,7 @@ def sector_targets(x: np.ndarray, goal: np.ndarray, n: int, phi0: float, g: Sect
     unit = rel[pick] / np.maximum(dist[pick], 1e-12)[:, None]
     push = x[pick] + g.standoff * unit
     mid = phi0 + 2.0 * np.pi * (np.arange(n) + 0.5) / n
-    rest = goal + (g.goal_radius + g.standoff) * np.column_stack([np.cos(mid), np.sin(mid)])
+    rest = goal + g.rest_radius * np.column_stack([np.cos(mid), np.sin(mid)])
     return np.where(found[:, None], push, rest), np.where(found, pick, -1)
 
 

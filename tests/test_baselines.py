@@ -97,7 +97,7 @@ def test_sector_selects_the_farthest_evader_outside_the_goal_in_each_sector():
 def test_sector_herder_waits_at_its_rest_point_and_saturates():
     goal = np.array([1.0, 2.0])
     x = np.array([[2.0, 2.0]])  # inside the goal region
-    g = SectorGains(goal_radius=10.0, standoff=5.0, gain=1.0)
+    g = SectorGains(goal_radius=10.0, standoff=5.0, gain=1.0, rest_radius=15.0)
     v, targets, selected = sector_velocity(x, np.array([[100.0, 2.0]]), goal, -np.pi, 4.0, g)
     assert selected[0] == -1
     np.testing.assert_allclose(targets[0], goal + [15.0, 0.0], atol=1e-12)  # bisector at 0 rad

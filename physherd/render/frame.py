@@ -6,7 +6,8 @@ evaders coloured by model, herders as robots with their heading, trails, the
 herd's convex hull (Eq. 11), the KMeans clusters of its vertices with their
 centres (Eq. 12), the controlled evaders (Eq. 13) as in the paper's Fig. 1,
 the reference x* and its path, a metre grid with a scale bar, and a side
-panel with the time, L_mu so far (Eq. 14), the escaped evaders and a legend.
+panel with the controller, the time, L_mu so far (Eq. 14), the escaped evaders,
+chi (the fraction of evaders at the goal) and a legend.
 Everything is anti-aliased (``cv2.LINE_AA``) at sub-pixel precision; the
 grid, scale bar and legend are drawn once and copied into each frame.
 """
@@ -132,11 +133,11 @@ class FrameDrawer:
                     self.thick + 1, _AA)
         y += self.line * 1.2
         for text in (f"{s.herd.model} herd, m = {s.herd.count}, n = {s.herders.count}",
-                     f"seed {s.seed}, {s.backend} world"):
+                     f"seed {s.seed}, {s.backend} world", f"controller {s.controller.kind}"):
             self._text(img, text, x, y)
             y += self.line
         self._dynamic_y = y + 0.5 * self.line
-        y = self._dynamic_y + 5.8 * self.line
+        y = self._dynamic_y + 6.8 * self.line
         self._text(img, "legend", x, y)
         y += self.line
         sx = x + 10 * self.ui
@@ -304,7 +305,9 @@ class FrameDrawer:
             lmu2 = f"  (window from t = {s['window_start']:g} s)"
         escaped = (f"escaped: {s['escaped']} of {len(inst.evaders)} "
                    f"(> {s['escape_radius']:g} m from x_c)")
-        lines = (f"t = {inst.t:7.1f} s", lmu, lmu2, f"|x_c - x*| = {s['error']:.3g} m", escaped)
+        chi = f"chi = {s['chi']:.2f} (within {s['goal_radius']:g} m of x*)"
+        lines = (f"t = {inst.t:7.1f} s", lmu, lmu2, f"|x_c - x*| = {s['error']:.3g} m", escaped,
+                 chi)
         for text in lines:
             self._text(panel, text, x, y)
             y += self.line

@@ -119,9 +119,11 @@ class History:
         dict
             ``L_mu`` so far [m] (NaN before the metrics window) and in paper
             units, ``error`` = |x_c - x*| now [m], ``escaped`` evaders now
-            (farther than ``escape_radius`` from the centroid), ``window_start`` [s].
+            (farther than ``escape_radius`` from the centroid), ``window_start`` [s],
+            ``chi`` now (the fraction within ``goal_radius`` [m] of x*).
         """
         r = self.metrics.result()
         return {"L_mu": r["L_mu"], "L_mu_paper": r["L_mu_paper"], "error": self.error,
                 "escaped": r["escaped"], "escape_radius": r["escape_radius"],
-                "window_start": self.metrics.window[0]}
+                "window_start": self.metrics.window[0], "chi": r["chi_final"],
+                "goal_radius": r["goal_radius"]}
