@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["saturate"]
+__all__ = ["saturate", "unit_rows"]
 
 
 def saturate(v: np.ndarray, v_max: float) -> np.ndarray:
@@ -35,3 +35,18 @@ def saturate(v: np.ndarray, v_max: float) -> np.ndarray:
     np.divide(v_max, speed, out=scale, where=speed > v_max)
     clamped: np.ndarray = v * scale[:, None]
     return clamped
+
+
+def unit_rows(v: np.ndarray, eps: float = 1e-12) -> np.ndarray:
+    """Each row of ``v`` divided by its norm, ``v_k / |v_k|``; rows of norm <= ``eps`` become zero.
+
+    Parameters
+    ----------
+    v : ndarray, shape (k, 2)
+    eps : float
+        Norms at or below this give a zero row (no direction).
+    """
+    n = np.sqrt(np.einsum("ij,ij->i", v, v))
+    out = np.zeros_like(v)
+    np.divide(v, n[:, None], out=out, where=n[:, None] > eps)
+    return out

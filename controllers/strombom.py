@@ -49,15 +49,9 @@ from typing import Any, ClassVar
 import numpy as np
 
 from .assignment import Assignment
-from .geometry import saturate
+from .geometry import saturate, unit_rows
 from .interface import Command, EvaderModel, Observation
 from .registry import Parameter, register_controller
-
-
-def unit_rows(v: np.ndarray) -> np.ndarray:
-    """Each row of ``v`` over its norm (zero rows stay zero)."""
-    n = np.sqrt(np.einsum("ij,ij->i", v, v))
-    return v / np.where(n > 0, n, 1.0)[:, None]
 
 __all__ = ["StrombomGains", "strombom_targets", "strombom_velocity", "slot_angles",
            "nearest_slot", "detour", "StrombomController", "target_assignment", "gain_parameters",

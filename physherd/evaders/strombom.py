@@ -63,6 +63,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from scipy.spatial import cKDTree
 
+from controllers.geometry import unit_rows
 from controllers.registry import Parameter
 
 from ..registry import register_evader_model
@@ -71,20 +72,12 @@ from .base import HerderRepulsion
 if TYPE_CHECKING:
     from ..scenario import HerdSpec
 
-__all__ = ["Strombom", "StrombomParameters", "StrombomFlock", "unit_rows", "neighbour_repulsion",
+__all__ = ["Strombom", "StrombomParameters", "StrombomFlock", "neighbour_repulsion",
            "local_centre_attraction", "herder_repulsion_unit", "random_unit_vectors",
            "strombom_heading", "STROMBOM_MODEL_ID"]
 
 #: Model id of Strömbom agents in a herd's ``model_ids`` (0 Inverse, 1 Exponential).
 STROMBOM_MODEL_ID = 2
-
-
-def unit_rows(v: np.ndarray, eps: float = 1e-12) -> np.ndarray:
-    """Each row of ``v`` divided by its norm; rows of norm <= ``eps`` become zero."""
-    n = np.sqrt(np.einsum("ij,ij->i", v, v))
-    out = np.zeros_like(v)
-    np.divide(v, n[:, None], out=out, where=n[:, None] > eps)
-    return out
 
 
 def neighbour_repulsion(x: np.ndarray, r_a: float, tree: cKDTree | None = None) -> np.ndarray:
