@@ -74,7 +74,7 @@ def sector_of(points: np.ndarray, goal: np.ndarray, n: int, phi0: float) -> np.n
     """The sector index ``floor(n ((bearing - phi0) mod 2 pi) / 2 pi)`` of each point about x*."""
     rel = points - goal
     bearing = np.mod(np.arctan2(rel[:, 1], rel[:, 0]) - phi0, 2.0 * np.pi)
-    return np.minimum((bearing * n / (2.0 * np.pi)).astype(np.intp), n - 1)
+    return np.asarray(np.minimum((bearing * n / (2.0 * np.pi)).astype(np.intp), n - 1))
 
 
 def sector_targets(x: np.ndarray, goal: np.ndarray, n: int, phi0: float, g: SectorGains

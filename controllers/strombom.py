@@ -135,11 +135,11 @@ def slot_angles(behind: float, n: int, arc: float) -> np.ndarray:
 def nearest_slot(bearing: np.ndarray, slots: np.ndarray) -> np.ndarray:
     """Index of the slot angle nearest each bearing (angular distance, wrapped)."""
     diff = np.angle(np.exp(1j * (bearing[:, None] - slots[None, :])))
-    return np.argmin(np.abs(diff), axis=1)
+    return np.asarray(np.argmin(np.abs(diff), axis=1))
 
 
 def strombom_targets(x: np.ndarray, goal: np.ndarray, n: int, g: StrombomGains
-                     ) -> tuple[np.ndarray, np.ndarray]:
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Each herder's target point (module docstring) and whether it is collecting.
 
     Parameters

@@ -26,8 +26,8 @@ import numpy as np
 
 from .errors import ConfigError
 from .registry import herd_models
-from .table import _flatten
 from .scenario import Scenario
+from .table import _flatten
 
 __all__ = ["TASK_METRICS", "task_cells", "task_table", "task_colour"]
 
@@ -72,7 +72,7 @@ def task_cells(runs: list[dict[str, Any]], metric: str
              for _, flat in rows]
     shared = {k: v for k, v in diffs[0].items() if all(d.get(k) == v for d in diffs)}
     cells: dict[Key, dict[str, list[float | None]]] = {}
-    for (r, flat), diff in zip(rows, diffs):
+    for (r, flat), diff in zip(rows, diffs, strict=True):
         rest = [f"{k}={json.dumps(v)}" for k, v in sorted(diff.items()) if k not in shared]
         label = flat.get("controller.kind", "implicit") + (f" ({', '.join(rest)})" if rest else "")
         key = (flat["herd.model"], int(flat["herd.count"]), int(flat["herders.count"]))

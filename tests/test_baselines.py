@@ -13,12 +13,23 @@ import pytest
 
 from controllers import CONTROLLERS
 from controllers.sector import SectorGains, sector_of, sector_targets, sector_velocity
-from controllers.strombom import (StrombomController, StrombomGains, detour, slot_angles,
-                                  strombom_targets, strombom_velocity)
+from controllers.strombom import (
+    StrombomController,
+    StrombomGains,
+    detour,
+    slot_angles,
+    strombom_targets,
+    strombom_velocity,
+)
 from physherd import Scenario, Simulation
-from physherd.evaders.strombom import (StrombomFlock, StrombomParameters, herder_repulsion_unit,
-                                       local_centre_attraction, neighbour_repulsion,
-                                       strombom_heading)
+from physherd.evaders.strombom import (
+    StrombomFlock,
+    StrombomParameters,
+    herder_repulsion_unit,
+    local_centre_attraction,
+    neighbour_repulsion,
+    strombom_heading,
+)
 from physherd.recorder import Recorder
 from physherd.registry import ROBOTS, herd_models
 
@@ -151,7 +162,7 @@ def test_flock_steps_every_tau_and_holds_its_velocity_between():
     x = np.random.default_rng(1).uniform(0, 10, (5, 2))
     u = np.array([[100.0, 100.0]])
     vs = [flock.velocity(x, u) for _ in range(6)]  # calls at t = 0, .04, ..., .2
-    changed = [not np.array_equal(a, b) for a, b in zip(vs, vs[1:])]
+    changed = [not np.array_equal(a, b) for a, b in zip(vs, vs[1:], strict=False)]
     assert changed == [False, False, True, False, True]  # steps at t = 0, 0.12, 0.2
     assert np.allclose(np.linalg.norm(vs[0], axis=1), p.speed)
 
