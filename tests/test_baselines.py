@@ -222,3 +222,16 @@ def test_task_table_colours_by_the_chosen_metric(tmp_path):
     path = task_table(runs, "path_length", "csv").splitlines()
     assert path[1].endswith("red") and path[2].endswith("green")  # sector longest, strombom shortest
     assert main(["table", str(tmp_path), "--metric", "chi_final"]) == 2  # no runs: one line, exit 2
+
+
+@pytest.mark.parametrize("metric", ["chi_final", "goal_time", "path_length", "control_effort"])
+def test_controllers_doc_tables_rebuild_from_the_committed_data(metric):
+    from pathlib import Path
+
+    from physherd.table import load_runs
+    from physherd.task_table import task_table
+
+    root = Path(__file__).resolve().parents[1]
+    text = (root / "docs" / "controllers.md").read_text(encoding="utf-8")
+    table = task_table(load_runs(root / "docs" / "data" / "controllers"), metric)
+    assert table.strip() in text, f"regenerate with `physherd table docs/data/controllers --metric {metric}`"
