@@ -28,9 +28,11 @@ from typing import Any, ClassVar
 from . import evaders as _evaders  # noqa: F401  (registers the built-in evader models)
 from . import robots as _robots  # noqa: F401  (registers the built-in robot models)
 from .errors import ConfigError
+from .evaders.interaction import INTERACTION_BACKENDS
 from .registry import CONTROLLERS, EVADER_MODELS, ROBOTS, WORLDS, Parameter, herd_models, section_parameters
 
 __all__ = [
+    "INTERACTION_BACKENDS",
     "HerdSpec",
     "HerderSpec",
     "ReferenceSpec",
@@ -197,6 +199,11 @@ class HerdSpec(_Section):
         ``dx = f dt + noise dW`` [m/s/sqrt(s)]: each evaluation of the herd adds
         ``noise xi / sqrt(T)`` to f, xi ~ N(0, I) from the run's generator
         (0, the default, draws nothing).
+    interactions : {"auto", "numpy", "compiled", "fmm"}
+        Backend of the evader-evader repulsion sum
+        (:mod:`physherd.evaders.interaction`): ``auto`` is the exact numpy
+        sum up to 1,000 evaders (bit for bit), then a compiled exact sum, then
+        the fast multipole method from 50,000 on.
     options : mapping
         The evader models' parameters by key (filled with their defaults).
     """
@@ -213,10 +220,13 @@ class HerdSpec(_Section):
     min_distance: float = 1e-3
     mix_probability: float = 0.5
     noise: float = 0.0
+    interactions: str = "auto"
     options: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         _set(self, "model", _choice("herd.model", self.model, herd_models()))
+        _set(self, "interactions", _choice("herd.interactions", self.interactions,
+                                           INTERACTION_BACKENDS))
         _set(self, "count", _integer("herd.count", self.count, minimum=1))
         _set(self, "mean", _point("herd.mean", self.mean))
         _set(self, "std", _finite("herd.std", self.std, nonneg=True))

@@ -9,14 +9,14 @@ term that Implicit Control needs (Eq. 9).
 from __future__ import annotations
 
 from collections.abc import Iterator
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..registry import EVADER_MODELS, MIXES
 from .base import HerderRepulsion
-from .interaction import interaction_jacobian, interaction_velocity
+from .interaction import interaction_jacobian, repulsion_velocity, resolve_interactions
 
 if TYPE_CHECKING:
     from ..scenario import HerdSpec
@@ -59,6 +59,8 @@ class Herd:
         The run's generator (needed when ``noise > 0``).
     call_period : float
         Simulated time between two calls of :meth:`velocity` [s].
+    interactions : {"numpy", "compiled", "fmm"}
+        Backend of the evader-evader sum (:func:`resolve_interactions`).
     """
 
     model_ids: np.ndarray
@@ -68,6 +70,9 @@ class Herd:
     noise: float = 0.0
     rng: np.random.Generator | None = None
     call_period: float = 1.0
+    interactions: str = "numpy"
+    _last: tuple[np.ndarray, np.ndarray, np.ndarray] | None = field(
+        default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         self.model_ids = np.asarray(self.model_ids, dtype=np.int8)
@@ -137,21 +142,33 @@ class Herd:
 
     def interaction(self, x: np.ndarray, targets: np.ndarray | None = None) -> np.ndarray:
         """f^e: the repulsion all evaders ``x`` induce on ``targets`` [m/s]."""
-        return interaction_velocity(x, self.gain, self.min_distance, targets)
+        return repulsion_velocity(x, self.gain, self.min_distance, targets, self.interactions)
 
     def velocity(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """The whole herd's f(x, u) (Eq. 4), shape (m, 2), before saturation.
 
+        The last evaluation of the deterministic part is kept: called again
+        with equal ``x`` and ``u`` (the ``full`` controller model and the world
+        both evaluate f at the period's start), it reuses it instead of a
+        second O(m^2) (or FMM) evaluation.
+
         With ``noise = sigma > 0`` the Brownian term of ``dx = f dt + sigma dW``
-        is added: ``sigma xi / sqrt(call_period)``, ``xi ~ N(0, I)`` drawn from
-        ``rng`` (held over the call period, it displaces an evader by
-        ``sigma sqrt(call_period) xi``).  With no noise nothing is drawn.
+        is added (never cached): ``sigma xi / sqrt(call_period)``,
+        ``xi ~ N(0, I)`` drawn from ``rng`` (held over the call period, it
+        displaces an evader by ``sigma sqrt(call_period) xi``).  With no noise
+        nothing is drawn.
         """
-        f = self.herder_velocity(x, u) + self.interaction(x)
+        last = self._last
+        if last is not None and np.array_equal(last[0], x) and np.array_equal(last[1], u):
+            v = last[2].copy()
+        else:
+            v = self.herder_velocity(x, u) + self.interaction(x)
+            self._last = (np.array(x, dtype=float), np.array(u, dtype=float), v)
+            v = v.copy()
         if self.noise > 0:
-            f = f + (self.noise / np.sqrt(self.call_period)) * self.rng.standard_normal(  # type: ignore[union-attr]
-                f.shape)
-        return f
+            v = v + (self.noise / np.sqrt(self.call_period)) * self.rng.standard_normal(  # type: ignore[union-attr]
+                v.shape)
+        return v
 
     def controller_model(self) -> Herd:
         """The herd as a model-based controller sees it: these dynamics without the noise."""
@@ -257,7 +274,8 @@ def build_herd(spec: HerdSpec, rng: np.random.Generator, call_period: float = 1.
             rows = ids == model.model_id
             params[model.spread_parameter][rows] *= factor[rows]
     gain = spec.repulsion_gain * factor  # g_j = gamma theta_j scales with theta_j
-    return Herd(ids, params, gain, spec.min_distance, spec.noise, rng, call_period)
+    return Herd(ids, params, gain, spec.min_distance, spec.noise, rng, call_period,
+                resolve_interactions(spec.interactions, m))
 
 
 def _models_of(name: str) -> list[Any]:
