@@ -265,7 +265,13 @@ class StrombomFlock:
         :data:`STROMBOM_MODEL_ID` for every agent.
     heading : ndarray, shape (m, 2)
         Current unit headings (zero before the first move).
+    interactions : str
+        ``"kdtree"``: the agents' neighbour queries run on scipy's cKDTree
+        (``metrics.json`` names the evader-evader backend; the flock has no
+        repulsion sum of :mod:`physherd.evaders.interaction`).
     """
+
+    interactions = "kdtree"
 
     def __init__(self, count: int, params: StrombomParameters, rng: np.random.Generator,
                  call_period: float, surrogate: object) -> None:
