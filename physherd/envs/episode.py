@@ -1,0 +1,172 @@
+"""One episode of the environments: the simulation loop of ``physherd run``, stepped.
+
+Both environments (Gymnasium's ``Herding-v0`` and the PettingZoo parallel
+environment) drive a :class:`~physherd.simulation.Simulation` through
+:meth:`~physherd.simulation.Simulation.reset` and
+:meth:`~physherd.simulation.Simulation.step`, the loop ``physherd run``
+runs: one environment step is one control period T, with the world, the
+watchdog and the metrics of a run.  The action is the herders' velocity
+command in m/s: components outside [-v_max, v_max] are clipped to that box
+(not rejected), and the robot model then saturates the command's norm at
+v_max, as it does the controller's own command; a non-finite or mis-shaped
+action is rejected with :class:`~physherd.errors.ConfigError`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+from ..errors import ConfigError
+from ..observation import Command, Observation
+from ..scenario import Scenario, load_scenario
+from ..simulation import Simulation
+from .render import EpisodeRenderer
+from .task import Task, TaskState
+
+__all__ = ["Episode", "build_scenario"]
+
+
+def build_scenario(scenario: Scenario | str | Path | Mapping[str, Any] | None = None,
+                   overrides: Mapping[str, Any] | None = None, *, evaders: int | None = None,
+                   herders: int | None = None, backend: str | None = None,
+                   model: str | None = None, duration: float | None = None) -> Scenario:
+    """The scenario of an environment.
+
+    Parameters
+    ----------
+    scenario : Scenario, path or mapping, optional
+        A scenario, a TOML file, or a nested table of parameters
+        (:meth:`Scenario.from_dict`); default: the paper's.
+    overrides : mapping, optional
+        Dotted keys, e.g. ``{"herd.std": 5.0}`` (:meth:`Scenario.replace`).
+    evaders, herders, backend, model, duration : optional
+        Shorthands for ``herd.count``, ``herders.count``, ``backend``,
+        ``herd.model`` and ``duration``; applied after ``overrides``.
+
+    Raises
+    ------
+    ConfigError
+        On a bad value or an unknown key.
+    """
+    if scenario is None:
+        base = Scenario()
+    elif isinstance(scenario, Scenario):
+        base = scenario
+    elif isinstance(scenario, (str, Path)):
+        base = load_scenario(scenario)
+    elif isinstance(scenario, Mapping):
+        base = Scenario.from_dict(scenario)
+    else:
+        raise ConfigError(f"scenario must be a Scenario, a TOML path or a table, "
+                          f"got {type(scenario).__name__}")
+    keys = {"herd.count": evaders, "herders.count": herders, "backend": backend,
+            "herd.model": model, "duration": duration}
+    extra = {**dict(overrides or {}), **{k: v for k, v in keys.items() if v is not None}}
+    return base.replace(extra) if extra else base
+
+
+class Episode:
+    """A simulation run advanced one control period at a time, with the task's score.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The run's parameters (its seed is replaced by each episode's).
+    task : Task
+        The reward and termination.
+    render_size : (int, int), optional
+        Frame size; None: no rendering.
+
+    Attributes
+    ----------
+    simulation : Simulation
+        The current episode's simulation (after :meth:`start`).
+    state : TaskState
+        The task's score so far.
+    reward : float
+        The last instant's reward.
+    """
+
+    def __init__(self, scenario: Scenario, task: Task,
+                 render_size: tuple[int, int] | None = None) -> None:
+        self.scenario = scenario
+        self.task = task
+        self.render_size = render_size
+        self.n = scenario.herders.count
+        self.v_max = scenario.herders.v_max
+        self.renderer: EpisodeRenderer | None = None
+
+    def start(self, seed: int) -> Observation:
+        """A new episode of the scenario with ``seed``; its first observation."""
+        scenario = self.scenario.replace({"seed": int(seed)})
+        self.simulation = sim = Simulation(scenario)
+        obs = sim.reset()
+        self.state = TaskState(self.task, scenario.dt)
+        self.reward = self.state.score(obs.evaders, obs.reference)
+        if self.render_size is not None:
+            self.renderer = EpisodeRenderer(scenario, sim.herd.model_ids, self.render_size)
+            self.renderer.feed(obs)
+        return obs
+
+    @property
+    def rng(self) -> np.random.Generator:
+        """The run's one random generator (the environment's ``np_random``)."""
+        return self.simulation.rng
+
+    def command(self, action: Any) -> Command:
+        """The command of an action: (n, 2) m/s, clipped to [-v_max, v_max].
+
+        Raises
+        ------
+        ConfigError
+            If the action is not a finite (n, 2) array of numbers.
+        """
+        try:
+            a = np.asarray(action, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ConfigError(f"action must be an array of shape ({self.n}, 2) in m/s, "
+                              f"got {type(action).__name__}") from None
+        if a.shape != (self.n, 2):
+            raise ConfigError(f"action must have shape ({self.n}, 2) (one velocity per herder, "
+                              f"m/s), got {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ConfigError("action must be finite (NaN or infinity given)")
+        return Command(velocity=np.clip(a, -self.v_max, self.v_max), assignment=None)
+
+    def advance(self, command: Command) -> Observation:
+        """One control period with ``command``; scores the new instant."""
+        obs = self.simulation.step(command)
+        self.reward = self.state.score(obs.evaders, obs.reference)
+        if self.renderer is not None:
+            self.renderer.feed(obs)
+        return obs
+
+    def frame(self) -> np.ndarray | None:
+        """The current frame (RGB uint8), or None when the episode is not rendered."""
+        return None if self.renderer is None else self.renderer.frame()
+
+    @property
+    def terminated(self) -> bool:
+        """The task is achieved (chi held for the hold time)."""
+        return self.state.achieved
+
+    @property
+    def truncated(self) -> bool:
+        """The scenario's duration is over."""
+        return self.simulation.step_count >= self.simulation.scenario.steps
+
+    def info(self) -> dict[str, Any]:
+        """``t``, ``chi``, ``centroid_error``, ``rms_spread``, ``escaped`` and, once
+        the metrics window has started, ``L_mu`` and ``L_sigma`` so far (Eq. 14)."""
+        s = self.state
+        metrics = self.simulation.metrics()
+        out: dict[str, Any] = {"t": float(self.simulation.time), "chi": s.chi,
+                               "centroid_error": s.centroid_error, "rms_spread": s.rms_spread,
+                               "escaped": int(metrics["escaped"])}
+        if metrics["window_samples"]:
+            out["L_mu"] = float(metrics["L_mu"])
+            out["L_sigma"] = float(metrics["L_sigma"])
+        return out

@@ -1,0 +1,114 @@
+"""Expert policies: physherd's controllers as policies of the environments.
+
+:class:`ControllerPolicy` wraps a controller (by default the scenario's, the
+paper's Implicit Control with dynamic assignment) as a policy of
+``physherd/Herding-v0`` or of the PettingZoo parallel environment.  Like the
+controller in ``physherd run`` it is privileged: it computes its command from
+the simulation's exact observation (every evader's position, unclipped, in
+absolute coordinates) rather than from the policy observation it is handed,
+and it draws its random numbers (the KMeans initialisation) from the
+episode's one generator.  An episode driven by it is therefore the
+``physherd run`` of the same scenario and seed, bit for bit.
+
+>>> import gymnasium, physherd.envs
+>>> from physherd.policies import ControllerPolicy
+>>> env = gymnasium.make("physherd/Herding-v0", backend="kinematic", duration=4.0)
+>>> expert = ControllerPolicy(env)
+>>> obs, info = env.reset(seed=0)
+>>> obs, reward, terminated, truncated, info = env.step(expert(obs))
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from controllers.herding import HerdingController
+
+from .errors import ConfigError
+from .observation import Command
+
+__all__ = ["ControllerPolicy", "RandomPolicy"]
+
+
+def _episode(env: Any) -> Any:
+    episode = getattr(getattr(env, "unwrapped", env), "episode", None)
+    if episode is None:
+        raise ConfigError(f"a policy needs a physherd environment (Herding-v0 or "
+                          f"parallel_env), got {type(env).__name__}")
+    return episode
+
+
+class ControllerPolicy:
+    """A physherd controller as an expert policy ``observation -> action``.
+
+    Parameters
+    ----------
+    env : gymnasium.Env or HerdingParallelEnv
+        The environment whose episodes the policy acts in (wrappers allowed).
+
+    Notes
+    -----
+    Call it once per step, after :meth:`reset` of the environment: for
+    Herding-v0 ``policy(obs)`` returns the joint action (n, 2) [m/s]; for the
+    parallel environment ``policy.actions(observations)`` returns every
+    herder's velocity, and ``policy(obs, agent)`` one of them.  The command
+    of an instant is computed once, however many agents ask for it.
+    """
+
+    def __init__(self, env: Any) -> None:
+        self.episode = _episode(env)
+        self._sim: Any = None
+        self._cached: tuple[int, Command] | None = None
+
+    def command(self) -> Command:
+        """The controller's command at the episode's current instant."""
+        sim = self.episode.simulation
+        if sim is not self._sim:  # a new episode: a fresh controller
+            s = sim.scenario
+            self.controller = HerdingController(s.controller, s.herders.count, s.herders.v_max)
+            self._sim, self._cached = sim, None
+        if self._cached is None or self._cached[0] != sim.step_count:
+            cmd = self.controller.act(sim.herd, sim.observation, sim.rng)
+            self._cached = (sim.step_count, cmd)
+        return self._cached[1]
+
+    def __call__(self, observation: Any = None, agent: str | None = None) -> np.ndarray:
+        """The joint action (n, 2), or herder ``agent``'s velocity (2,) [m/s]."""
+        v = self.command().velocity
+        if agent is None:
+            return np.array(v)
+        return np.array(v[_agent_index(agent, len(v))])
+
+    def actions(self, observations: Any = None) -> dict[str, np.ndarray]:
+        """Every live herder's velocity, keyed by agent (the parallel environment)."""
+        v = self.command().velocity
+        return {f"herder_{i}": np.array(row) for i, row in enumerate(v)}
+
+
+def _agent_index(agent: str, n: int) -> int:
+    prefix, _, number = agent.partition("_")
+    if prefix != "herder" or not number.isdigit() or int(number) >= n:
+        raise ConfigError(f"unknown agent {agent!r}: the agents are herder_0 .. herder_{n - 1}")
+    return int(number)
+
+
+class RandomPolicy:
+    """Uniformly random velocity commands in the action box (a baseline).
+
+    Parameters
+    ----------
+    env : gymnasium.Env
+        Herding-v0 (its action space is sampled).
+    seed : int
+        Seed of the policy's own generator (not the episode's).
+    """
+
+    def __init__(self, env: Any, seed: int = 0) -> None:
+        self.space = env.action_space
+        self.space.seed(seed)
+
+    def __call__(self, observation: Any = None) -> np.ndarray:
+        """A random joint action (n, 2) [m/s]."""
+        return self.space.sample()
