@@ -20,7 +20,7 @@ episode's one generator.  An episode driven by it is therefore the
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -29,7 +29,7 @@ from controllers.herding import HerdingController
 from .errors import ConfigError
 from .observation import Command
 
-__all__ = ["ControllerPolicy", "RandomPolicy"]
+__all__ = ["ControllerPolicy", "RandomPolicy", "run_episode"]
 
 
 def _episode(env: Any) -> Any:
@@ -112,3 +112,23 @@ class RandomPolicy:
     def __call__(self, observation: Any = None) -> np.ndarray:
         """A random joint action (n, 2) [m/s]."""
         return self.space.sample()
+
+
+def run_episode(env: Any, policy: Callable[[Any], Any], seed: int | None = None
+                ) -> dict[str, Any]:
+    """One whole episode of Herding-v0 with ``policy``; its score.
+
+    Returns
+    -------
+    dict
+        ``return`` (sum of the rewards), ``steps``, ``terminated``, and the
+        last step's info (``t``, ``chi``, ``L_mu``, ``L_sigma`` once the
+        metrics window has started, ...).
+    """
+    obs, info = env.reset(seed=seed)
+    total, steps, terminated, truncated = 0.0, 0, False, False
+    while not (terminated or truncated):
+        obs, reward, terminated, truncated, info = env.step(policy(obs))
+        total += float(reward)
+        steps += 1
+    return {"return": total, "steps": steps, "terminated": bool(terminated), **info}
