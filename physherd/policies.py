@@ -1,7 +1,9 @@
 """Expert policies: physherd's controllers as policies of the environments.
 
-:class:`ControllerPolicy` wraps a controller (by default the scenario's, the
-paper's Implicit Control with dynamic assignment) as a policy of
+:class:`ControllerPolicy` wraps any registered controller
+(:data:`controllers.CONTROLLERS`; by default the scenario's
+``controller.kind``, the paper's Implicit Control with dynamic assignment)
+as a policy of
 ``physherd/Herding-v0`` or of the PettingZoo parallel environment.  Like the
 controller in ``physherd run`` it is privileged: it computes its command from
 the simulation's exact observation (every evader's position, unclipped, in
@@ -24,10 +26,11 @@ from typing import Any, Callable
 
 import numpy as np
 
-from controllers.herding import HerdingController
+from controllers import CONTROLLERS, Controller
 
 from .errors import ConfigError
 from .observation import Command
+from .simulation import make_controller
 
 __all__ = ["ControllerPolicy", "RandomPolicy", "run_episode"]
 
@@ -41,12 +44,18 @@ def _episode(env: Any) -> Any:
 
 
 class ControllerPolicy:
-    """A physherd controller as an expert policy ``observation -> action``.
+    """A registered controller as an expert policy ``observation -> action``.
 
     Parameters
     ----------
     env : gymnasium.Env or HerdingParallelEnv
         The environment whose episodes the policy acts in (wrappers allowed).
+    kind : str, optional
+        The controller's name in :data:`controllers.CONTROLLERS`; default
+        the scenario's ``controller.kind`` (``"implicit"``, the paper's).
+        The scenario's own controller is the simulation's, the very object
+        ``physherd run`` calls; another kind is built with the scenario's
+        parameters and reset with the episode's generator and evader model.
 
     Notes
     -----
@@ -57,21 +66,31 @@ class ControllerPolicy:
     of an instant is computed once, however many agents ask for it.
     """
 
-    def __init__(self, env: Any) -> None:
+    def __init__(self, env: Any, kind: str | None = None) -> None:
         self.episode = _episode(env)
+        if kind is not None and kind not in CONTROLLERS:
+            raise ConfigError(CONTROLLERS.unknown_message(kind))
+        self.kind = kind
         self._sim: Any = None
         self._cached: tuple[int, Command] | None = None
+
+    def _controller(self, sim: Any) -> Controller:
+        s = sim.scenario
+        if self.kind is None or self.kind == s.controller.kind:
+            return sim.controller
+        other = s.replace({"controller.kind": self.kind})
+        controller = make_controller(other)
+        controller.reset(other, sim.rng, sim.herd)
+        return controller
 
     def command(self) -> Command:
         """The controller's command at the episode's current instant."""
         sim = self.episode.simulation
-        if sim is not self._sim:  # a new episode: a fresh controller
-            s = sim.scenario
-            self.controller = HerdingController(s.controller, s.herders.count, s.herders.v_max)
+        if sim is not self._sim:  # a new episode
+            self.controller = self._controller(sim)
             self._sim, self._cached = sim, None
         if self._cached is None or self._cached[0] != sim.step_count:
-            cmd = self.controller.act(sim.herd, sim.observation, sim.rng)
-            self._cached = (sim.step_count, cmd)
+            self._cached = (sim.step_count, self.controller.act(sim.observation))
         return self._cached[1]
 
     def __call__(self, observation: Any = None, agent: str | None = None) -> np.ndarray:
@@ -82,7 +101,7 @@ class ControllerPolicy:
         return np.array(v[_agent_index(agent, len(v))])
 
     def actions(self, observations: Any = None) -> dict[str, np.ndarray]:
-        """Every live herder's velocity, keyed by agent (the parallel environment)."""
+        """Every herder's velocity, keyed by agent (the parallel environment)."""
         v = self.command().velocity
         return {f"herder_{i}": np.array(row) for i, row in enumerate(v)}
 

@@ -134,7 +134,7 @@ class Episode:
                               f"m/s), got {a.shape}")
         if not np.all(np.isfinite(a)):
             raise ConfigError("action must be finite (NaN or infinity given)")
-        return Command(velocity=np.clip(a, -self.v_max, self.v_max), assignment=None)
+        return Command(velocity=np.clip(a, -self.v_max, self.v_max))
 
     def advance(self, command: Command) -> Observation:
         """One control period with ``command``; scores the new instant."""
@@ -155,12 +155,19 @@ class Episode:
 
     @property
     def truncated(self) -> bool:
-        """The scenario's duration is over."""
-        return self.simulation.step_count >= self.simulation.scenario.steps
+        """The run is over: the scenario's duration, or the watchdog stopped it."""
+        return self.simulation.done
 
     def info(self) -> dict[str, Any]:
-        """``t``, ``chi``, ``centroid_error``, ``rms_spread``, ``escaped`` and, once
-        the metrics window has started, ``L_mu`` and ``L_sigma`` so far (Eq. 14)."""
+        """What an environment's ``info`` carries.
+
+        ``t`` [s], ``chi``, ``centroid_error`` |x_c - x*| [m] and
+        ``rms_spread`` [m] of the current instant; from the run's metrics
+        (Eq. 14, over the instants scored so far: every one before the
+        current, and the current too once the run is over) ``escaped`` and,
+        once the metrics window has started, ``L_mu`` [m] and ``L_sigma``
+        [m^2]; ``stop_reason`` if the watchdog stopped the run.
+        """
         s = self.state
         metrics = self.simulation.metrics()
         out: dict[str, Any] = {"t": float(self.simulation.time), "chi": s.chi,
@@ -169,4 +176,6 @@ class Episode:
         if metrics["window_samples"]:
             out["L_mu"] = float(metrics["L_mu"])
             out["L_sigma"] = float(metrics["L_sigma"])
+        if "stop_reason" in metrics:
+            out["stop_reason"] = metrics["stop_reason"]
         return out
