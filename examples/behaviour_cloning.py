@@ -69,10 +69,10 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--backend", default="kinematic", choices=("kinematic", "physics"))
     ap.add_argument("--evaders", type=int, default=50)
     ap.add_argument("--herders", type=int, default=4)
-    ap.add_argument("--duration", type=float, default=100.0, help="episode length [s]")
-    ap.add_argument("--train", type=int, default=8, help="training seeds 100..100+N-1")
+    ap.add_argument("--duration", type=float, default=60.0, help="episode length [s]")
+    ap.add_argument("--train", type=int, default=4, help="training seeds 100..100+N-1")
     ap.add_argument("--test", type=int, default=3, help="held-out seeds 0..N-1")
-    ap.add_argument("--dagger", type=int, default=2,
+    ap.add_argument("--dagger", type=int, default=3,
                     help="DAgger rounds: the cloned policy plays, the expert labels (0: plain BC)")
     ap.add_argument("--observation", default="summary", choices=("summary", "full"))
     args = ap.parse_args(argv)

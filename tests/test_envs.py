@@ -252,3 +252,66 @@ def test_the_expert_drives_the_parallel_env_as_the_single_agent_env():
     assert p_expert(None, "herder_1").shape == (2,)
     with pytest.raises(ConfigError):
         p_expert(None, "sheep_1")
+
+
+def _expert_episode(backend: str, **kw):
+    env = gymnasium.make(ENV_ID, backend=backend, model="inverse", hold_time=None, **kw)
+    from physherd.policies import run_episode
+
+    result = run_episode(env, ControllerPolicy(env), seed=0)
+    return result, env.unwrapped.episode.simulation.metrics()
+
+
+def _cli_metrics(tmp_path, backend: str, *extra: str) -> dict:
+    import json
+
+    from physherd.cli import main
+
+    out = tmp_path / backend
+    assert main(["run", "--model", "inverse", "--seed", "0", "--backend", backend, "--quiet",
+                 "--no-trajectory", "--out", str(out), *extra]) == 0
+    return json.loads((out / "metrics.json").read_text())
+
+
+@pytest.mark.parametrize("backend, duration", [("kinematic", 12.0), ("physics", 4.0)])
+def test_the_implicit_expert_episode_is_the_physherd_run(tmp_path, backend, duration):
+    result, metrics = _expert_episode(backend, evaders=20, herders=3, duration=duration)
+    ref = _cli_metrics(tmp_path, backend, "--evaders", "20", "--herders", "3",
+                       "--duration", str(duration))
+    assert result["L_mu"] == ref["L_mu"] and result["L_sigma"] == ref["L_sigma"]
+    assert result["steps"] == ref["steps"] == round(duration / 0.04)
+    for key, value in ref.items():  # every other value of metrics.json too
+        if key not in ("wall_seconds", "scenario"):
+            assert metrics[key] == value, key
+
+
+def test_an_explicit_kind_is_the_same_expert_and_an_unknown_one_is_refused():
+    a, b = make(hold_time=None), make(hold_time=None)
+    pa, pb = ControllerPolicy(a), ControllerPolicy(b, kind="implicit")
+    oa, _ = a.reset(seed=1)
+    ob, _ = b.reset(seed=1)
+    for _ in range(5):
+        oa, *_ = a.step(pa(oa))
+        ob, *_ = b.step(pb(ob))
+    assert same(oa, ob)
+    with pytest.raises(ConfigError):
+        ControllerPolicy(a, kind="shepherd-dog")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("backend", ["kinematic", "physics"])
+def test_the_readme_cell_is_reproduced_by_the_expert(tmp_path, backend):
+    """inverse, 50 evaders, 4 herders, seed 0, the whole 400 s: L_mu, L_sigma to the last digit."""
+    result, _ = _expert_episode(backend, evaders=50, herders=4)
+    ref = _cli_metrics(tmp_path, backend, "--evaders", "50", "--herders", "4")
+    assert (result["L_mu"], result["L_sigma"]) == (ref["L_mu"], ref["L_sigma"])
+
+
+def test_the_env_bench_prints_its_table_and_refuses_bad_cases(capsys):
+    from physherd.envs.bench import main
+
+    assert main(["--steps", "2", "--cases", "6x3", "--backends", "kinematic"]) == 0
+    out = capsys.readouterr().out
+    assert "load average before" in out and "| kinematic | 6 x 3 |" in out
+    assert main(["--cases", "6by3"]) == 2
+    assert "--cases must be like" in capsys.readouterr().err
