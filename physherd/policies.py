@@ -22,7 +22,8 @@ episode's one generator.  An episode driven by it is therefore the
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any, cast
 
 import numpy as np
 
@@ -77,7 +78,7 @@ class ControllerPolicy:
     def _controller(self, sim: Any) -> Controller:
         s = sim.scenario
         if self.kind is None or self.kind == s.controller.kind:
-            return sim.controller
+            return cast(Controller, sim.controller)
         other = s.replace({"controller.kind": self.kind})
         controller = make_controller(other)
         controller.reset(other, sim.rng, sim.herd)
@@ -130,7 +131,7 @@ class RandomPolicy:
 
     def __call__(self, observation: Any = None) -> np.ndarray:
         """A random joint action (n, 2) [m/s]."""
-        return self.space.sample()
+        return np.asarray(self.space.sample())
 
 
 def run_episode(env: Any, policy: Callable[[Any], Any], seed: int | None = None

@@ -13,6 +13,8 @@ expert policies for both.  Spaces, reward and termination: docs/envs.md.
 
 from __future__ import annotations
 
+from typing import Any
+
 try:
     import gymnasium
 except ImportError:  # pragma: no cover - exercised only without the extra
@@ -31,7 +33,7 @@ if ENV_ID not in gymnasium.registry:
     gymnasium.register(id=ENV_ID, entry_point="physherd.envs.herding:HerdingEnv")
 
 
-def __getattr__(name: str):  # PettingZoo is imported only when its environment is used
+def __getattr__(name: str) -> Any:  # PettingZoo is imported only when its environment is used
     if name in ("HerdingParallelEnv", "parallel_env"):
         try:
             from . import parallel

@@ -14,8 +14,9 @@ action is rejected with :class:`~physherd.errors.ConfigError`.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 

@@ -12,8 +12,9 @@ reward and termination: :mod:`physherd.envs.task`; docs/envs.md.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -109,7 +110,8 @@ class HerdingEnv(gym.Env):
         return self.episode.simulation.observation
 
     def reset(self, *, seed: int | None = None,
-              options: dict[str, Any] | None = None) -> tuple[dict[str, np.ndarray], dict]:
+              options: dict[str, Any] | None = None
+              ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         """Start an episode: ``seed`` fixes it bit for bit (see :func:`episode_seed`)."""
         super().reset(seed=seed)
         prev = self.episode.rng if self._started else None
@@ -118,7 +120,8 @@ class HerdingEnv(gym.Env):
         self._np_random = self.episode.rng
         return self.view.observe(obs), self.episode.info()
 
-    def step(self, action: Any) -> tuple[dict[str, np.ndarray], float, bool, bool, dict]:
+    def step(self, action: Any
+             ) -> tuple[dict[str, np.ndarray], float, bool, bool, dict[str, Any]]:
         """One control period with the herders' velocities ``action`` (n, 2) [m/s]."""
         ep = self.episode
         obs = ep.advance(ep.command(action))

@@ -32,6 +32,7 @@ the herd within rho, and ``time``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from gymnasium import spaces
@@ -102,7 +103,7 @@ class _Bounds:
     duration: float
 
     @classmethod
-    def of(cls, scenario: Scenario, position_bound: float) -> "_Bounds":
+    def of(cls, scenario: Scenario, position_bound: float) -> _Bounds:
         if not (isinstance(position_bound, (int, float)) and np.isfinite(position_bound)
                 and position_bound > 0):
             raise ConfigError(f"position_bound must be a number of metres > 0, "
@@ -112,7 +113,7 @@ class _Bounds:
                            abs(r.nu) + abs(r.omega * r.amplitude))
         return cls(float(position_bound), speed, scenario.duration)
 
-    def common(self) -> dict[str, spaces.Space]:
+    def common(self) -> dict[str, spaces.Space[Any]]:
         return {"reference": _box((2,), self.position),
                 "reference_velocity": _box((2,), self.speed),
                 "time": spaces.Box(0.0, self.duration, shape=(1,), dtype=np.float64)}
@@ -153,6 +154,7 @@ class TeamView:
         self.bounds = b = _Bounds.of(scenario, position_bound)
         m, n = scenario.herd.count, scenario.herders.count
         P = b.position
+        own: dict[str, spaces.Space[Any]]
         if view == "full":
             own = {"evaders": _box((m, 2), P), "herders": _box((n, 2), P)}
         else:

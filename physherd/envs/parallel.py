@@ -18,8 +18,9 @@ training: the flattened ``"full"`` team view of Herding-v0.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, cast
 
 import numpy as np
 from gymnasium import spaces
@@ -35,7 +36,7 @@ from .task import Task
 __all__ = ["HerdingParallelEnv", "parallel_env"]
 
 
-class HerdingParallelEnv(ParallelEnv):
+class HerdingParallelEnv(ParallelEnv):  # type: ignore[misc]
     """The herding task with one PettingZoo agent per herder.
 
     Parameters
@@ -56,7 +57,8 @@ class HerdingParallelEnv(ParallelEnv):
         Frame width and height [pixels].
     """
 
-    metadata = {"name": "physherd_herding_v0", "render_modes": ["rgb_array"], "render_fps": 25}
+    metadata: dict[str, Any] = {"name": "physherd_herding_v0", "render_modes": ["rgb_array"],
+                                "render_fps": 25}
 
     def __init__(self, scenario: Scenario | str | Path | Mapping[str, Any] | None = None,
                  overrides: Mapping[str, Any] | None = None, *, evaders: int | None = None,
@@ -87,16 +89,16 @@ class HerdingParallelEnv(ParallelEnv):
                                        w_chi), render_size if render_mode else None)
         self._started = False
 
-    def observation_space(self, agent: str) -> spaces.Space:
+    def observation_space(self, agent: str) -> spaces.Space[Any]:
         """Herder ``agent``'s observation space (the same object every call)."""
         return self.observation_spaces[agent]
 
-    def action_space(self, agent: str) -> spaces.Space:
+    def action_space(self, agent: str) -> spaces.Space[Any]:
         """Herder ``agent``'s action space: its velocity command (2,) [m/s]."""
         return self.action_spaces[agent]
 
-    def reset(self, seed: int | None = None, options: dict | None = None
-              ) -> tuple[dict[str, dict], dict[str, dict]]:
+    def reset(self, seed: int | None = None, options: dict[str, Any] | None = None
+              ) -> tuple[dict[str, dict[str, np.ndarray]], dict[str, dict[str, Any]]]:
         """Start an episode (seeds as Herding-v0's: :func:`~physherd.envs.herding.episode_seed`)."""
         prev = self.episode.rng if self._started else None
         obs = self.episode.start(episode_seed(seed, not self._started, self.scenario.seed, prev))
@@ -104,7 +106,7 @@ class HerdingParallelEnv(ParallelEnv):
         self.agents = list(self.possible_agents)
         return self._observations(obs), self._infos()
 
-    def step(self, actions: Mapping[str, Any]) -> tuple[dict, dict, dict, dict, dict]:
+    def step(self, actions: Mapping[str, Any]) -> tuple[dict[str, Any], ...]:
         """One control period with each herder's velocity ``actions[agent]`` (2,) [m/s]."""
         if not self.agents:
             raise ConfigError("step() after the episode ended: call reset()")
@@ -128,7 +130,8 @@ class HerdingParallelEnv(ParallelEnv):
 
     def state(self) -> np.ndarray:
         """The global state: the flattened ``"full"`` team view (positions relative to x*)."""
-        return spaces.flatten(self.team.space, self.team.observe(self.episode.simulation.observation))
+        obs = self.team.observe(self.episode.simulation.observation)
+        return cast(np.ndarray, spaces.flatten(self.team.space, obs))
 
     def render(self) -> np.ndarray | None:
         """The current frame (RGB uint8, height x width x 3) in ``rgb_array`` mode."""
@@ -137,11 +140,11 @@ class HerdingParallelEnv(ParallelEnv):
     def close(self) -> None:
         """Nothing to release."""
 
-    def _observations(self, obs: Any) -> dict[str, dict]:
+    def _observations(self, obs: Any) -> dict[str, dict[str, np.ndarray]]:
         views = self.view.observe(obs)
         return {a: views[i] for i, a in enumerate(self.possible_agents) if a in self.agents}
 
-    def _infos(self) -> dict[str, dict]:
+    def _infos(self) -> dict[str, dict[str, Any]]:
         return {a: self.episode.info() for a in self.agents}
 
 

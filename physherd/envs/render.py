@@ -41,7 +41,7 @@ class EpisodeRenderer:
 
     def __init__(self, scenario: Scenario, evader_models: np.ndarray,
                  size: tuple[int, int] = (640, 360), camera: str = "follow") -> None:
-        settings = VideoSettings(size=tuple(size), camera=camera)
+        settings = VideoSettings(size=(int(size[0]), int(size[1])), camera=camera)
         self.drawer = FrameDrawer(scenario, evader_models, settings)
         self.history = History(scenario, settings.trail)
         self._last: Instant | None = None
