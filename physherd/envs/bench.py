@@ -4,8 +4,9 @@ Run::
 
     python -m physherd.envs.bench [--steps 300] [--cases 50x4,300x5] [--backends kinematic,physics]
 
-For each case and world, three things are timed in one process, step by step
-and interleaved so that they see the same machine load:
+For each case and world, three things are timed in one process; the first
+two step by step in turn (each first every other step), so that they see the
+same machine load:
 
 * the bare loop: ``Simulation.step()``, the controller computing its command
   inside the loop (what ``physherd run`` does each period);
@@ -60,12 +61,19 @@ def bench_case(m: int, n: int, backend: str, steps: int, warmup: int = 10) -> di
     rand.action_space.seed(0)
     bare, full, free = [], [], []
     for k in range(steps + warmup):
-        b = _timed(sim.step)
-        f = _timed(lambda: env.step(expert()))
-        r = _timed(lambda: rand.step(rand.action_space.sample()))
+        # the bare loop and the expert env in turn, each first every other step
+        if k % 2:
+            b = _timed(sim.step)
+            f = _timed(lambda: env.step(expert()))
+        else:
+            f = _timed(lambda: env.step(expert()))
+            b = _timed(sim.step)
         if k >= warmup:
             bare.append(b)
             full.append(f)
+    for k in range(steps + warmup):
+        r = _timed(lambda: rand.step(rand.action_space.sample()))
+        if k >= warmup:
             free.append(r)
     if sim.observation.evaders.tobytes() != env.state.evaders.tobytes():
         raise RuntimeError("the expert env left the bare loop's trajectory")
