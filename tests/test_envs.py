@@ -315,3 +315,14 @@ def test_the_env_bench_prints_its_table_and_refuses_bad_cases(capsys):
     assert "load average before" in out and "| kinematic | 6 x 3 |" in out
     assert main(["--cases", "6by3"]) == 2
     assert "--cases must be like" in capsys.readouterr().err
+
+
+def test_without_the_rl_extra_the_import_fails_with_one_line_naming_it():
+    import subprocess
+    import sys
+
+    code = ("import sys; sys.modules['gymnasium'] = None\n"
+            "try:\n    import physherd.envs\nexcept ImportError as e:\n    print(e)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == ("physherd.envs needs Gymnasium and PettingZoo: "
+                                  "pip install 'physherd[rl]'")
