@@ -390,6 +390,7 @@ class Simulation:
             "complete": self.done and self.stopped_by is None,
             "wall_seconds": time.perf_counter() - self._start,
             "backend": s.backend,
+            "interactions": self.herd.interactions,
             "controller": s.controller.kind,
             **self.world.stats(),
         })

@@ -9,14 +9,14 @@ term that Implicit Control needs (Eq. 9).
 from __future__ import annotations
 
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..registry import EVADER_MODELS, MIXES
 from .base import HerderRepulsion
-from .interaction import interaction_jacobian, interaction_velocity
+from .interaction import interaction_jacobian, repulsion_velocity, resolve_interactions
 
 if TYPE_CHECKING:
     from ..scenario import HerdSpec
@@ -53,12 +53,17 @@ class Herd:
         Evader-evader repulsion gain g_j = gamma theta_j [m^2/s].
     min_distance : float
         Distance clamp of every repulsion term [m].
+    interactions : {"numpy", "compiled", "fmm"}
+        Backend of the evader-evader sum (:func:`resolve_interactions`).
     """
 
     model_ids: np.ndarray
     params: dict[str, np.ndarray]
     gain: np.ndarray
     min_distance: float = 1e-3
+    interactions: str = "numpy"
+    _last: tuple[np.ndarray, np.ndarray, np.ndarray] | None = field(
+        default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         self.model_ids = np.asarray(self.model_ids, dtype=np.int8)
@@ -128,11 +133,22 @@ class Herd:
 
     def interaction(self, x: np.ndarray, targets: np.ndarray | None = None) -> np.ndarray:
         """f^e: the repulsion all evaders ``x`` induce on ``targets`` [m/s]."""
-        return interaction_velocity(x, self.gain, self.min_distance, targets)
+        return repulsion_velocity(x, self.gain, self.min_distance, targets, self.interactions)
 
     def velocity(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """The whole herd's f(x, u) (Eq. 4), shape (m, 2), before saturation."""
-        return self.herder_velocity(x, u) + self.interaction(x)
+        """The whole herd's f(x, u) (Eq. 4), shape (m, 2), before saturation.
+
+        The last evaluation is kept: called again with equal ``x`` and ``u``
+        (the ``full`` controller model and the world both evaluate f at the
+        period's start), it returns a copy of the same result instead of a
+        second O(m^2) (or FMM) evaluation.
+        """
+        last = self._last
+        if last is not None and np.array_equal(last[0], x) and np.array_equal(last[1], u):
+            return last[2].copy()
+        v = self.herder_velocity(x, u) + self.interaction(x)
+        self._last = (np.array(x, dtype=float), np.array(u, dtype=float), v)
+        return v.copy()
 
     def controlled_dynamics(self, x: np.ndarray, u: np.ndarray, controlled: np.ndarray,
                             model: str = "reduced"
@@ -226,7 +242,8 @@ def build_herd(spec: HerdSpec, rng: np.random.Generator) -> Herd:
             rows = ids == model.model_id
             params[model.spread_parameter][rows] *= factor[rows]
     gain = spec.repulsion_gain * factor  # g_j = gamma theta_j scales with theta_j
-    return Herd(ids, params, gain, spec.min_distance)
+    return Herd(ids, params, gain, spec.min_distance,
+                resolve_interactions(spec.interactions, m))
 
 
 def _models_of(name: str) -> list[Any]:
