@@ -92,7 +92,7 @@ class HerdingEnv(gym.Env):
         s = build_scenario(scenario, overrides, evaders=evaders, herders=herders,
                            backend=backend, model=model, duration=duration)
         task = Task(goal_radius, chi_threshold, hold_time, w_mu, w_sigma, w_chi)
-        if render_mode not in (None, *self.metadata["render_modes"]):
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ConfigError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.scenario = s
         self.render_mode = render_mode

@@ -24,6 +24,8 @@ machine code beside this module (``cache=True``).
 
 from __future__ import annotations
 
+from typing import Any
+
 import numba
 import numpy as np
 from numba.core.codegen import get_host_cpu_features
@@ -39,10 +41,11 @@ def _prefer_wide_vectors() -> None:
     is set; it applies to what numba compiles after it in this process (the
     kernels below compile on their first call).
     """
-    if numba.config.CPU_FEATURES is None:
+    config: Any = numba.config
+    if config.CPU_FEATURES is None:
         features = get_host_cpu_features()
         if "+avx512f" in features.split(","):
-            numba.config.CPU_FEATURES = features + ",-prefer-256-bit"
+            config.CPU_FEATURES = features + ",-prefer-256-bit"
 
 
 _prefer_wide_vectors()

@@ -174,9 +174,10 @@ def _panel(ax: Any, run: SavedRun, k0: int, k1: int, show_assignment: bool, titl
     ref = np.asarray(a["reference"][idx], dtype=float)
     models = run.evader_models
     trail_col = [style.rgb01(style.model_colour(m)) + (0.3,) for m in models]
-    ax.add_collection(LineCollection(np.swapaxes(ev, 0, 1), colors=trail_col, linewidths=0.6))
-    ax.add_collection(LineCollection(np.swapaxes(he, 0, 1), colors=[style.rgb01(style.HERDER)],
-                                     linewidths=1.2))
+    ax.add_collection(LineCollection(list(np.swapaxes(ev, 0, 1)), colors=trail_col,
+                                     linewidths=0.6))
+    ax.add_collection(LineCollection(list(np.swapaxes(he, 0, 1)),
+                                     colors=[style.rgb01(style.HERDER)], linewidths=1.2))
     _evaders(ax, ev[0], models, final=False, s=14)
     _evaders(ax, ev[-1], models, final=True, s=9)
     ax.plot(he[0, :, 0], he[0, :, 1], **MARKS["herder_start"])
