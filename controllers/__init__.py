@@ -19,6 +19,10 @@ kind (:mod:`controllers.registry`).
   default) or scikit-learn's own, and the :data:`KMEANS` registry.
 * :mod:`controllers.regroup` — beyond the paper: herders out of range circle
   back behind the herd instead of following Implicit Control.
+* :mod:`controllers.strombom` — Strömbom's collect-and-drive shepherd
+  generalised to n herders (``controller.kind = "strombom"``).
+* :mod:`controllers.sector` — static angular sectors with online target
+  selection, after Auletta et al. 2022 (``controller.kind = "sector"``).
 * :mod:`controllers.geometry` — the speed clamp shared with the worlds.
 * :mod:`controllers.gains` — the stability condition on F and H and the
   desired closed loop's step-response figures (python-control; imported
@@ -39,8 +43,11 @@ from .implicit import ImplicitController
 from .interface import Command, Controller, EvaderModel, Observation
 from .kmeans import KMEANS
 from .registry import CONTROLLERS, Parameter, ParameterError, Registry, register_controller
+from .sector import SectorController
+from .strombom import StrombomController
 
 __all__ = ["Assignment", "DynamicAssignment", "convex_hull_vertices", "HerdingController",
            "ImplicitController", "saturate", "Observation", "Command", "Controller",
            "EvaderModel", "Parameter", "ParameterError", "Registry", "CONTROLLERS",
-           "ASSIGNMENTS", "KMEANS", "register_controller"]
+           "ASSIGNMENTS", "KMEANS", "register_controller", "StrombomController",
+           "SectorController"]

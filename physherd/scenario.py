@@ -208,6 +208,11 @@ class HerdSpec(_Section):
         (keeps coincident points finite; far below any physical distance).
     mix_probability : float
         Probability that an evader of a mixed herd has the mix's second model.
+    noise : float
+        Brownian term of the Inverse and Exponential evaders,
+        ``dx = f dt + noise dW`` [m/s/sqrt(s)]: each evaluation of the herd adds
+        ``noise xi / sqrt(T)`` to f, xi ~ N(0, I) from the run's generator
+        (0, the default, draws nothing).
     interactions : {"auto", "numpy", "compiled", "fmm"}
         Backend of the evader-evader repulsion sum
         (:mod:`physherd.evaders.interaction`): ``auto`` is the exact numpy
@@ -228,6 +233,7 @@ class HerdSpec(_Section):
     spread: float = 0.0
     min_distance: float = 1e-3
     mix_probability: float = 0.5
+    noise: float = 0.0
     interactions: str = "auto"
     options: Mapping[str, Any] = field(default_factory=dict)
 
@@ -240,7 +246,7 @@ class HerdSpec(_Section):
         _set(self, "std", _finite("herd.std", self.std, nonneg=True))
         for name in ("v_max", "min_distance"):
             _set(self, name, _finite(f"herd.{name}", getattr(self, name), positive=True))
-        for name in ("repulsion_gain", "spread"):
+        for name in ("repulsion_gain", "spread", "noise"):
             _set(self, name, _finite(f"herd.{name}", getattr(self, name), nonneg=True))
         if self.spread >= 1.0:
             raise ConfigError(f"herd.spread must be < 1, got {self.spread!r}")
@@ -370,12 +376,19 @@ class MetricsSpec:
         Definition 1 cut-off: red if L_mu > this, in paper units (10 m).
     yellow_L_sigma : float
         Definition 1 cut-off: yellow if L_sigma > this, in paper units ((10 m)^2).
+    goal_radius : float
+        chi(t) is the fraction of evaders within this distance of x*(t) [m]
+        (the task metric of the herding literature, e.g. Auletta et al. 2022).
+    goal_fraction : float
+        ``goal_time`` is the first time chi(t) >= this.
     """
 
     window: tuple[float, float] = (0.4, 1.0)
     escape_radius: float = 20.0
     red_L_mu: float = 0.6
     yellow_L_sigma: float = 1.0
+    goal_radius: float = 20.0
+    goal_fraction: float = 0.9
 
     def __post_init__(self) -> None:
         w = _point("metrics.window", self.window)
@@ -385,6 +398,11 @@ class MetricsSpec:
         _set(self, "escape_radius", _finite("metrics.escape_radius", self.escape_radius, positive=True))
         _set(self, "red_L_mu", _finite("metrics.red_L_mu", self.red_L_mu, positive=True))
         _set(self, "yellow_L_sigma", _finite("metrics.yellow_L_sigma", self.yellow_L_sigma, positive=True))
+        _set(self, "goal_radius", _finite("metrics.goal_radius", self.goal_radius, positive=True))
+        q = _finite("metrics.goal_fraction", self.goal_fraction, positive=True)
+        if q > 1.0:
+            raise ConfigError(f"metrics.goal_fraction must be in (0, 1], got {q!r}")
+        _set(self, "goal_fraction", q)
 
 
 @dataclass(frozen=True)

@@ -9,7 +9,7 @@ term that Implicit Control needs (Eq. 9).
 from __future__ import annotations
 
 from collections.abc import Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -53,6 +53,12 @@ class Herd:
         Evader-evader repulsion gain g_j = gamma theta_j [m^2/s].
     min_distance : float
         Distance clamp of every repulsion term [m].
+    noise : float
+        Brownian intensity sigma [m/s/sqrt(s)] of :meth:`velocity` (0: none).
+    rng : numpy.random.Generator, optional
+        The run's generator (needed when ``noise > 0``).
+    call_period : float
+        Simulated time between two calls of :meth:`velocity` [s].
     interactions : {"numpy", "compiled", "fmm"}
         Backend of the evader-evader sum (:func:`resolve_interactions`).
     """
@@ -61,6 +67,9 @@ class Herd:
     params: dict[str, np.ndarray]
     gain: np.ndarray
     min_distance: float = 1e-3
+    noise: float = 0.0
+    rng: np.random.Generator | None = None
+    call_period: float = 1.0
     interactions: str = "numpy"
     _last: tuple[np.ndarray, np.ndarray, np.ndarray] | None = field(
         default=None, init=False, repr=False, compare=False)
@@ -138,17 +147,32 @@ class Herd:
     def velocity(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """The whole herd's f(x, u) (Eq. 4), shape (m, 2), before saturation.
 
-        The last evaluation is kept: called again with equal ``x`` and ``u``
-        (the ``full`` controller model and the world both evaluate f at the
-        period's start), it returns a copy of the same result instead of a
+        The last evaluation of the deterministic part is kept: called again
+        with equal ``x`` and ``u`` (the ``full`` controller model and the world
+        both evaluate f at the period's start), it reuses it instead of a
         second O(m^2) (or FMM) evaluation.
+
+        With ``noise = sigma > 0`` the Brownian term of ``dx = f dt + sigma dW``
+        is added (never cached): ``sigma xi / sqrt(call_period)``,
+        ``xi ~ N(0, I)`` drawn from ``rng`` (held over the call period, it
+        displaces an evader by ``sigma sqrt(call_period) xi``).  With no noise
+        nothing is drawn.
         """
         last = self._last
         if last is not None and np.array_equal(last[0], x) and np.array_equal(last[1], u):
-            return last[2].copy()
-        v = self.herder_velocity(x, u) + self.interaction(x)
-        self._last = (np.array(x, dtype=float), np.array(u, dtype=float), v)
-        return v.copy()
+            v = last[2].copy()
+        else:
+            v = self.herder_velocity(x, u) + self.interaction(x)
+            self._last = (np.array(x, dtype=float), np.array(u, dtype=float), v)
+            v = v.copy()
+        if self.noise > 0:
+            v = v + (self.noise / np.sqrt(self.call_period)) * self.rng.standard_normal(  # type: ignore[union-attr]
+                v.shape)
+        return v
+
+    def controller_model(self) -> Herd:
+        """The herd as a model-based controller sees it: these dynamics without the noise."""
+        return self if self.noise == 0 else replace(self, noise=0.0, rng=None)
 
     def controlled_dynamics(self, x: np.ndarray, u: np.ndarray, controlled: np.ndarray,
                             model: str = "reduced"
@@ -209,8 +233,14 @@ def _blocks(b: np.ndarray) -> np.ndarray:
     return b.transpose(0, 2, 1, 3).reshape(2 * p, 2 * q)
 
 
-def build_herd(spec: HerdSpec, rng: np.random.Generator) -> Herd:
+def build_herd(spec: HerdSpec, rng: np.random.Generator, call_period: float = 1.0) -> Any:
     """The herd of a scenario; draws mixed models and parameter spread from ``rng``.
+
+    ``call_period`` is the simulated time between two evaluations of the
+    herd's velocity by the world [s] (the noise term needs it).  A model that
+    is a whole flock rather than a per-evader repulsion (it has a ``flock``
+    method, e.g. :class:`~physherd.evaders.strombom.Strombom`) builds its
+    own herd: ``model.flock(spec, rng, call_period)``.
 
     Each evader gets its model's parameters from ``spec``
     (``herd.<model>_<parameter>``); the spread factor ``1 + spread U(-1, 1)``
@@ -221,6 +251,8 @@ def build_herd(spec: HerdSpec, rng: np.random.Generator) -> Herd:
     """
     m = spec.count
     models = _models_of(spec.model)
+    if hasattr(models[0], "flock"):
+        return models[0].flock(spec, rng, call_period)
     if len(models) == 2:
         first, second = models
         ids = np.where(rng.random(m) < spec.mix_probability, second.model_id,
@@ -242,7 +274,7 @@ def build_herd(spec: HerdSpec, rng: np.random.Generator) -> Herd:
             rows = ids == model.model_id
             params[model.spread_parameter][rows] *= factor[rows]
     gain = spec.repulsion_gain * factor  # g_j = gamma theta_j scales with theta_j
-    return Herd(ids, params, gain, spec.min_distance,
+    return Herd(ids, params, gain, spec.min_distance, spec.noise, rng, call_period,
                 resolve_interactions(spec.interactions, m))
 
 

@@ -8,7 +8,8 @@ heading, trails, the herd's convex hull (Eq. 11), the KMeans clusters of its
 vertices with their centres (Eq. 12), the controlled evaders (Eq. 13) as in
 the paper's Fig. 1, the reference x* and its path, a metre grid with a scale
 bar, and a side panel naming the controller, robots and world, with the
-time, L_mu so far (Eq. 14), the evaders far from the centroid and a legend.
+time, L_mu so far (Eq. 14), the evaders far from the centroid, chi (the
+fraction of evaders within the goal radius of x*) and a legend.
 Herders, evaders and x* outside the view (or so near its edge that they
 would be cut) are drawn as markers on the edge, herders and x* with their
 distance to the herd's centroid.
@@ -202,7 +203,7 @@ class FrameDrawer:
             self._text(img, text, x, y)
             y += self.line
         self._dynamic_y = y + 0.4 * self.line
-        y = self._dynamic_y + 6.4 * self.line
+        y = self._dynamic_y + 7.4 * self.line
         self._text(img, "legend", x, y)
         self._draw_legend(img, x, y + self.line)
         return img
@@ -460,7 +461,8 @@ class FrameDrawer:
         far = (f"far from x_c now: {s['escaped']} of {len(inst.evaders)} "
                f"(> {s['escape_radius']:g} m)")
         off = self.off_view
-        lines = [f"t = {inst.t:7.1f} s", lmu, lmu2, f"|x_c - x*| = {s['error']:.3g} m", far]
+        chi = f"chi = {s['chi']:.2f} (within {s['goal_radius']:g} m of x*)"
+        lines = [f"t = {inst.t:7.1f} s", lmu, lmu2, f"|x_c - x*| = {s['error']:.3g} m", far, chi]
         if off["herders"] or off["evaders"]:
             h, e = off["herders"], off["evaders"]
             lines.append(f"off view: {h} herder{'s' * (h != 1)}, {e} evader{'s' * (e != 1)}")
