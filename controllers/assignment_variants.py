@@ -59,7 +59,7 @@ def _lloyd(pts: np.ndarray, centres: np.ndarray, iterations: int
         if np.any(counts == 0):
             # move each empty centre to the point worst served by its own centre
             worst = np.argsort(-d2[np.arange(len(pts)), labels])
-            for slot, j in zip(np.flatnonzero(counts == 0), worst):
+            for slot, j in zip(np.flatnonzero(counts == 0), worst, strict=False):
                 c[slot] = pts[j]
             continue
         sums = np.zeros_like(c)

@@ -110,7 +110,7 @@ def _relocate_empty(x: np.ndarray, old: np.ndarray, labels: np.ndarray, sums: np
     if np.max(dist) == 0:
         return
     far = np.argpartition(dist, -len(empty))[:-len(empty) - 1:-1]
-    for new_id, i in zip(empty, far):  # a few clusters at most
+    for new_id, i in zip(empty, far, strict=True):  # a few clusters at most
         sums[labels[i]] -= x[i]
         sums[new_id] = x[i]
         counts[new_id] = 1.0

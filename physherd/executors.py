@@ -174,7 +174,7 @@ class DaskExecutor:
         try:
             futures = client.map(execute, list(tasks), key=[f"physherd-{t.name}" for t in tasks],
                                  pure=False)
-            names = {f.key: t.name for f, t in zip(futures, tasks)}
+            names = {f.key: t.name for f, t in zip(futures, tasks, strict=True)}
             for f in as_completed(futures):
                 try:
                     yield f.result()

@@ -101,7 +101,7 @@ class Cell:
     def seed_colours(self) -> dict[str, int]:
         """How many seeds gave each colour."""
         out = {"green": 0, "yellow": 0, "red": 0}
-        for a, b in zip(self.L_mu, self.L_sigma):
+        for a, b in zip(self.L_mu, self.L_sigma, strict=True):
             out[self._colour(a, b)] += 1
         return out
 
