@@ -65,7 +65,7 @@ def ensure_dir(path: str | Path) -> Path:
     return p
 
 
-def atomic_write(path: str | Path, write: Callable[[IO[bytes]], None]) -> Path:
+def atomic_write(path: str | Path, write: Callable[[IO[bytes]], object]) -> Path:
     """Write ``path`` atomically with ``write(fileobj)``."""
     p = Path(path)
     tmp_name = None
@@ -112,5 +112,5 @@ def write_json(path: str | Path, data: Any) -> Path:
 
 def write_npz(path: str | Path, arrays: dict[str, np.ndarray], compress: bool = False) -> Path:
     """Write ``arrays`` as an ``.npz`` archive, atomically."""
-    saver = np.savez_compressed if compress else np.savez
+    saver: Any = np.savez_compressed if compress else np.savez
     return atomic_write(path, lambda fh: saver(fh, **arrays))

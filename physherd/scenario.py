@@ -761,9 +761,9 @@ def _all_keys() -> list[str]:
 
 def _unknown(source: str, key: str, valid: list[str]) -> None:
     if key in valid and "." in key:  # a quoted dotted key: "herd.count" = 3
-        section, _, leaf = key.partition(".")
+        head, _, leaf = key.partition(".")
         raise ConfigError(f"{source}: key {key!r} is quoted, so its dot does not make a "
-                          f"section; write {key} = ... without quotes, or {leaf} = ... in [{section}]")
+                          f"section; write {key} = ... without quotes, or {leaf} = ... in [{head}]")
     last = key.rpartition(".")[2]
     if "." not in key:  # a misspelt section name is closest to the section
         section = difflib.get_close_matches(key, list(_SECTIONS), n=1, cutoff=0.6)
@@ -772,8 +772,8 @@ def _unknown(source: str, key: str, valid: list[str]) -> None:
     hint = difflib.get_close_matches(key, valid, n=1, cutoff=0.6)
     if not hint:
         by_leaf = {k.rpartition(".")[2]: k for k in valid}
-        leaf = difflib.get_close_matches(last, list(by_leaf), n=1, cutoff=0.6)
-        hint = [by_leaf[leaf[0]]] if leaf else []
+        leaves = difflib.get_close_matches(last, list(by_leaf), n=1, cutoff=0.6)
+        hint = [by_leaf[leaves[0]]] if leaves else []
     extra = f" (did you mean {hint[0]!r}?)" if hint else ""
     raise ConfigError(f"{source}: unknown key {key!r}{extra}")
 

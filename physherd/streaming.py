@@ -65,7 +65,8 @@ class StreamingRecorder(Recorder):
     def _store_evaders(self, k: int, x: np.ndarray) -> None:
         if self._spool is None:
             raise ValueError("the recorder is closed")
-        self._spool.write(memoryview(np.ascontiguousarray(x, dtype=self.dtype)).cast("B"))
+        rows: Any = np.ascontiguousarray(x, dtype=self.dtype)  # a buffer, not copied again
+        self._spool.write(memoryview(rows).cast("B"))
 
     def _flush(self) -> None:
         if self._spool is not None:

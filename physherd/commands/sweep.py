@@ -155,7 +155,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     except KeyboardInterrupt:
         interrupted = True
     finally:
-        outcomes.close()  # stops the workers if we leave early
+        outcomes.close()  # type: ignore[attr-defined]  # a generator: stops the workers if we leave early
         bar.close()
     write_json(out / FAILURES_FILE, failures)
     elapsed = time.monotonic() - start

@@ -162,16 +162,16 @@ class FrameDrawer:
         self._draw_walls(img, cam)
         # scale bar, bottom left of the scene
         length = nice_length(150.0 * self.ui / cam.scale)
-        px = length * cam.scale
+        bar = length * cam.scale
         ax, ay = x0 + 20 * self.ui, y0 + vh - 22 * self.ui
         tick = 5 * self.ui
-        pts = [((ax, ay - tick), (ax, ay + tick)), ((ax, ay), (ax + px, ay)),
-               ((ax + px, ay - tick), (ax + px, ay + tick))]
+        pts = [((ax, ay - tick), (ax, ay + tick)), ((ax, ay), (ax + bar, ay)),
+               ((ax + bar, ay - tick), (ax + bar, ay + tick))]
         for a, b in pts:
             cv2.line(img, self._fx(a), self._fx(b), _c(style.TEXT), max(1, self.thick + 1), _AA,
                      _SHIFT)
         label = f"{length:g} m"
-        cv2.putText(img, label, (int(ax + px + 8 * self.ui), int(ay + 5 * self.ui)), _FONT,
+        cv2.putText(img, label, (int(ax + bar + 8 * self.ui), int(ay + 5 * self.ui)), _FONT,
                     max(self.font, 0.45), _c(style.TEXT), self.thick, _AA)
 
     def _draw_walls(self, img: np.ndarray, cam: Camera) -> None:

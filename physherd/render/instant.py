@@ -16,6 +16,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import ConfigError
+from controllers.assignment import Assignment
+
 from ..observation import Command, Observation
 from ..scenario import Scenario
 
@@ -72,6 +74,9 @@ def instant_from_step(obs: Observation, cmd: Command, dtype: Any = np.float64) -
         The recorder's storage type of positions (float32 for ``--float32``).
     """
     a = cmd.assignment
+    if a is None:  # a controller without a dynamic assignment
+        a = Assignment(hull=np.zeros(0, dtype=np.intp), labels=np.zeros(0, dtype=np.intp),
+                       centres=np.zeros((0, 2)), controlled=np.zeros(0, dtype=np.intp))
     return Instant(
         t=float(obs.t),
         evaders=np.asarray(obs.evaders, dtype=dtype).astype(np.float64),

@@ -62,7 +62,8 @@ class _CvWriter:
         level = cv2.utils.logging.getLogLevel()
         cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_SILENT)  # one line, ours
         try:
-            self.writer = cv2.VideoWriter(path, cv2.VideoWriter_fourcc(*"mp4v"), float(fps), size)
+            fourcc = cv2.VideoWriter.fourcc(*"mp4v")
+            self.writer = cv2.VideoWriter(path, fourcc, float(fps), size)
         finally:
             cv2.utils.logging.setLogLevel(level)
         if not self.writer.isOpened():

@@ -491,7 +491,7 @@ class PhysicsWorld(World):
         st = self._stats
         n = max(st["samples"], 1)
 
-        def top(sq: np.ndarray, rows: np.ndarray) -> float:
+        def top(sq: np.ndarray, rows: np.ndarray | slice) -> float:
             return math.sqrt(float(sq[rows].max(initial=0.0)))
 
         return {
