@@ -4,9 +4,13 @@ Each control period: the dynamic assignment (Eqs. 11-13, or a variant of
 :mod:`controllers.assignment_variants`) chooses p <= n controlled evaders,
 then Implicit Control (Eqs. 6-10) computes the herders' velocities
 ``udot = J_u^T (J_u J_u^T + lambda I)^-1 (-H h - J_x f_E)``, saturated at
-v_max.  With ``regroup_radius > 0`` (beyond the paper,
-:mod:`controllers.regroup`) herders far from every evader circle back
-behind the herd instead.
+v_max.  Beyond the paper: with ``regroup_radius > 0``
+(:mod:`controllers.regroup`) herders far from every evader circle back
+behind the herd instead; with ``controlled_per_herder = k > 1`` the
+assignment makes ``p = min(|C|, k n)`` clusters, so the damped least squares
+of Eq. 8 steers up to k n evaders with n herders (2p > 2n equations: the
+command minimises ``|J_u udot - b|^2 + lambda |udot|^2``).
+docs/scenarios/improved.toml turns both on with H = 1/T.
 """
 
 from __future__ import annotations
@@ -69,6 +73,9 @@ class HerdingController:
                   "close circle back behind the herd (0: the paper)", minimum=0.0),
         Parameter("regroup_standoff", 20.0, "m", "distance a regrouping herder keeps from the "
                   "herd", minimum=0.0),
+        Parameter("controlled_per_herder", 1, "", "beyond the paper: up to this many controlled "
+                  "evaders per herder, p = min(|C|, k n) clusters (1: the paper's Eq. 12)",
+                  minimum=1),
     )
 
     def __init__(self) -> None:
@@ -90,8 +97,9 @@ class HerdingController:
         spec, team = scenario.controller, scenario.herders
         self.spec, self.rng, self.model = spec, rng, model
         self.n_herders, self.v_max = team.count, team.v_max
-        self.assignment: AssignmentMethod = make_assignment(spec.assignment, team.count,
-                                                            spec.kmeans_n_init, spec.kmeans)
+        self.assignment: AssignmentMethod = make_assignment(
+            spec.assignment, team.count * spec.controlled_per_herder, spec.kmeans_n_init,
+            spec.kmeans)
         self.implicit = ImplicitController(spec.F, spec.H, spec.damping, team.v_max,
                                            spec.model, spec.feedforward)
         self.free_ = np.zeros(team.count, dtype=bool)
