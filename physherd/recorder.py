@@ -14,13 +14,16 @@ key                       shape           meaning
 ``herder_heading``        [K, n]          herder heading at t [rad]
 ``reference``             [K, 2]          x*(t) [m]
 ``reference_velocity``    [K, 2]          xdot*(t) [m/s]
-``controlled``            [K, n]          controlled evaders, padded with -1
-``centres``               [K, n, 2]       KMeans centres [m], padded with NaN
+``controlled``            [K, P]          controlled evaders, padded with -1
+``centres``               [K, P, 2]       KMeans centres [m], padded with NaN
 ``hull_offsets``          [K + 1]         sample k's hull is rows offsets[k]:offsets[k+1]
 ``hull_vertices``         [H]             evader index of each hull vertex (CCW)
 ``hull_labels``           [H]             cluster of each hull vertex
 ``evader_models``         [m]             0 = Inverse, 1 = Exponential
 ========================  ==============  ==========================================
+
+P is n, or the most controlled evaders of any instant if a controller
+controls more than n (``controller.controlled_per_herder``).
 """
 
 from __future__ import annotations
@@ -114,11 +117,21 @@ class Recorder:
             self._labels.append(np.zeros(0, dtype=np.int32))
         else:
             p = len(a.controlled)
+            self._widen(max(p, len(a.centres)))
             self.controlled[k, :p] = a.controlled
             self.centres[k, :len(a.centres)] = a.centres
             self._hull.append(a.hull.astype(np.int32))
             self._labels.append(a.labels.astype(np.int32))
         self.size = k + 1
+
+    def _widen(self, p: int) -> None:
+        """Make room for ``p`` controlled evaders and centres per sample (padding as before)."""
+        extra = p - self.controlled.shape[1]
+        if extra > 0:
+            k = self.capacity
+            self.controlled = np.hstack([self.controlled,
+                                         np.full((k, extra), -1, dtype=np.int32)])
+            self.centres = np.hstack([self.centres, np.full((k, extra, 2), np.nan)])
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The recorded samples as a dict of arrays (the ``trajectory.npz`` keys)."""

@@ -21,7 +21,7 @@ def test_improved_file_sets_the_method_and_leaves_the_grid_to_the_command_line()
     assert s.controller.regroup_radius == 50.0
     paper = Scenario().to_dict()
     changed = {k for k, v in s.to_dict()["controller"].items() if paper["controller"][k] != v}
-    assert changed == {"H", "regroup_radius"}  # standoff is the default, written out
+    assert changed == {"H", "regroup_radius", "controlled_per_herder"}  # standoff: default
     rest = {k: v for k, v in s.to_dict().items() if k != "controller"}
     assert rest == {k: v for k, v in paper.items() if k != "controller"}
     over = s.replace({"herd.model": "mix", "herd.count": 300, "herders.count": 3, "seed": 4})
@@ -70,3 +70,22 @@ def test_overdetermined_implicit_control_is_the_damped_least_squares_minimiser()
     b = -ic.H * h - (dfdx + ic.F * np.eye(12)) @ f - drift
     lhs = (ju.T @ ju + 1e-3 * np.eye(6)) @ v
     assert np.allclose(lhs, ju.T @ b, rtol=1e-8, atol=1e-8 * np.abs(ju.T @ b).max())
+
+
+@pytest.mark.parametrize("stream", [False, True])
+def test_trajectory_records_more_controlled_evaders_than_herders(tmp_path, stream):
+    from physherd.runner import run_to_folder
+
+    s = Scenario().replace({"backend": "kinematic", "herd.count": 40, "herders.count": 3,
+                            "duration": 0.4, "controller.controlled_per_herder": 2})
+    run_to_folder(s, tmp_path / "two", stream=stream)
+    run_to_folder(s.replace({"controller.controlled_per_herder": 1}), tmp_path / "one",
+                  stream=stream)
+    with np.load(tmp_path / "two" / "trajectory.npz") as z:
+        controlled, centres, offsets = z["controlled"], z["centres"], z["hull_offsets"]
+    hull = np.diff(offsets)
+    counts = (controlled >= 0).sum(axis=1)
+    assert np.array_equal(counts, np.minimum(hull, 6)) and counts.max() > 3
+    assert np.array_equal(np.isfinite(centres[..., 0]).sum(axis=1), counts)
+    with np.load(tmp_path / "one" / "trajectory.npz") as z:
+        assert z["controlled"].shape[1] == 3 and z["centres"].shape[1:] == (3, 2)
