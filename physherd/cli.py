@@ -20,7 +20,7 @@ from .errors import ConfigError, PhysherdError
 __all__ = ["main", "build_parser", "COMMANDS"]
 
 #: Subcommand modules under physherd.commands, in help order.
-COMMANDS = ("run", "gains", "render", "bench", "sweep", "table")
+COMMANDS = ("run", "gains", "render", "report", "bench", "sweep", "table")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -50,8 +50,12 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     """The full argument parser with every subcommand."""
+    from . import __version__
+
     parser = _Parser(prog="physherd",
                      description="Multi-robot implicit control of massive herds.")
+    parser.add_argument("--version", action="version", version=f"physherd {__version__}",
+                        help="print the version and exit")
     parser.add_argument("--plugin", action="append", default=[], metavar="MODULE",
                         help="import MODULE first, e.g. one that registers a new evader model, "
                              "controller, robot or world (repeatable; also $PHYSHERD_PLUGINS)")
