@@ -225,15 +225,18 @@ def run_report(folder: str | Path, page: str | Path, video: str | Path | None = 
     root = Path(folder)
     if video and not Path(video).is_file():
         raise ConfigError(f"--video {video}: no such file")
-    try:
-        metrics = json.loads((root / METRICS_FILE).read_text())
-    except (OSError, ValueError) as exc:
-        raise ConfigError(f"cannot read {root / METRICS_FILE}: {exc}") from None
-    s = metrics.get("scenario") or {}
-    if not s:
-        raise ConfigError(f"{root / METRICS_FILE} holds no scenario")
+    from .parsing import loads_json, read_regular_file
+
+    path = root / METRICS_FILE
+    metrics = loads_json(read_regular_file(path, "metrics file"), str(path))
+    if not isinstance(metrics, dict):
+        raise ConfigError(f"{path}: expected a JSON object, got {type(metrics).__name__}")
+    if not metrics.get("scenario"):
+        raise ConfigError(f"{path} holds no scenario")
+    scenario = Scenario.from_dict(metrics["scenario"], source=str(root))
+    s = scenario.to_dict()  # validated, every key present
     e = html.escape
-    controller, robot, world = describe_run(Scenario.from_dict(s, source=str(root)))
+    controller, robot, world = describe_run(scenario)
     herd = s["herd"]
     body = [f"<h1>physherd run: {e(root.resolve().name)}</h1>",
             f"<p>{herd['count']} {e(herd['model'])} evaders, {s['herders']['count']} herders "

@@ -19,7 +19,7 @@ import dataclasses
 import difflib
 import math
 import numbers
-import tomllib
+import reprlib
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
 from pathlib import Path
@@ -29,6 +29,7 @@ from . import evaders as _evaders  # noqa: F401  (registers the built-in evader 
 from . import robots as _robots  # noqa: F401  (registers the built-in robot models)
 from .errors import ConfigError
 from .evaders.interaction import INTERACTION_BACKENDS
+from .parsing import loads_toml, read_regular_file
 from .registry import CONTROLLERS, EVADER_MODELS, ROBOTS, WORLDS, Parameter, herd_models, section_parameters
 
 __all__ = [
@@ -48,6 +49,13 @@ HERDER_MODES = ("dynamic", "kinematic")
 MODEL_RATES = ("period", "substep")
 #: Upper bound on the number of control periods of a run (duration / dt).
 MAX_STEPS = 10**9
+#: Upper bound on every whole-number parameter without a tighter one (int64's largest).
+MAX_INTEGER = 2**63 - 1
+#: Upper bound on physics.substeps: the run checks a stop request once per period.
+MAX_SUBSTEPS = 1000
+
+_REPR = reprlib.Repr()
+_REPR.maxlevel, _REPR.maxlist, _REPR.maxstring, _REPR.maxlong, _REPR.maxother = 3, 6, 60, 40, 60
 
 
 def _kind(value: Any) -> str:
@@ -55,16 +63,20 @@ def _kind(value: Any) -> str:
     if isinstance(value, Mapping):
         return "a table"
     if isinstance(value, (list, tuple)):
-        return f"a list {list(value)!r}"
-    return repr(value)
+        return f"a list {_REPR.repr(list(value))}"
+    return _REPR.repr(value)
 
 
 def _finite(name: str, value: Any, *, positive: bool = False, nonneg: bool = False) -> float:
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise ConfigError(f"{name} must be a number, got {_kind(value)}")
-    v = float(value)
+    try:
+        v = float(value)
+    except OverflowError:  # an integer beyond the float range, e.g. 10**400
+        raise ConfigError(f"{name} must be a finite number (|x| < 1.8e308), "
+                          f"got {_kind(value)}") from None
     if not math.isfinite(v):
-        raise ConfigError(f"{name} must be finite, got {value!r}")
+        raise ConfigError(f"{name} must be finite, got {_kind(value)}")
     if positive and v <= 0:
         raise ConfigError(f"{name} must be > 0, got {value!r}")
     if nonneg and v < 0:
@@ -72,14 +84,16 @@ def _finite(name: str, value: Any, *, positive: bool = False, nonneg: bool = Fal
     return v
 
 
-def _integer(name: str, value: Any, *, minimum: int) -> int:
+def _integer(name: str, value: Any, *, minimum: int, maximum: int = MAX_INTEGER) -> int:
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         if isinstance(value, float) and value.is_integer():
             value = int(value)
         else:
             raise ConfigError(f"{name} must be a whole number, got {_kind(value)}")
     if value < minimum:
-        raise ConfigError(f"{name} must be >= {minimum}, got {value!r}")
+        raise ConfigError(f"{name} must be >= {minimum}, got {_kind(value)}")
+    if value > maximum:
+        raise ConfigError(f"{name} must be <= {maximum}, got {_kind(value)}")
     return int(value)
 
 
@@ -194,6 +208,11 @@ class HerdSpec(_Section):
         (keeps coincident points finite; far below any physical distance).
     mix_probability : float
         Probability that an evader of a mixed herd has the mix's second model.
+    noise : float
+        Brownian term of the Inverse and Exponential evaders,
+        ``dx = f dt + noise dW`` [m/s/sqrt(s)]: each evaluation of the herd adds
+        ``noise xi / sqrt(T)`` to f, xi ~ N(0, I) from the run's generator
+        (0, the default, draws nothing).
     interactions : {"auto", "numpy", "compiled", "fmm"}
         Backend of the evader-evader repulsion sum
         (:mod:`physherd.evaders.interaction`): ``auto`` is the exact numpy
@@ -214,6 +233,7 @@ class HerdSpec(_Section):
     spread: float = 0.0
     min_distance: float = 1e-3
     mix_probability: float = 0.5
+    noise: float = 0.0
     interactions: str = "auto"
     options: Mapping[str, Any] = field(default_factory=dict)
 
@@ -226,7 +246,7 @@ class HerdSpec(_Section):
         _set(self, "std", _finite("herd.std", self.std, nonneg=True))
         for name in ("v_max", "min_distance"):
             _set(self, name, _finite(f"herd.{name}", getattr(self, name), positive=True))
-        for name in ("repulsion_gain", "spread"):
+        for name in ("repulsion_gain", "spread", "noise"):
             _set(self, name, _finite(f"herd.{name}", getattr(self, name), nonneg=True))
         if self.spread >= 1.0:
             raise ConfigError(f"herd.spread must be < 1, got {self.spread!r}")
@@ -356,12 +376,19 @@ class MetricsSpec:
         Definition 1 cut-off: red if L_mu > this, in paper units (10 m).
     yellow_L_sigma : float
         Definition 1 cut-off: yellow if L_sigma > this, in paper units ((10 m)^2).
+    goal_radius : float
+        chi(t) is the fraction of evaders within this distance of x*(t) [m]
+        (the task metric of the herding literature, e.g. Auletta et al. 2022).
+    goal_fraction : float
+        ``goal_time`` is the first time chi(t) >= this.
     """
 
     window: tuple[float, float] = (0.4, 1.0)
     escape_radius: float = 20.0
     red_L_mu: float = 0.6
     yellow_L_sigma: float = 1.0
+    goal_radius: float = 20.0
+    goal_fraction: float = 0.9
 
     def __post_init__(self) -> None:
         w = _point("metrics.window", self.window)
@@ -371,6 +398,11 @@ class MetricsSpec:
         _set(self, "escape_radius", _finite("metrics.escape_radius", self.escape_radius, positive=True))
         _set(self, "red_L_mu", _finite("metrics.red_L_mu", self.red_L_mu, positive=True))
         _set(self, "yellow_L_sigma", _finite("metrics.yellow_L_sigma", self.yellow_L_sigma, positive=True))
+        _set(self, "goal_radius", _finite("metrics.goal_radius", self.goal_radius, positive=True))
+        q = _finite("metrics.goal_fraction", self.goal_fraction, positive=True)
+        if q > 1.0:
+            raise ConfigError(f"metrics.goal_fraction must be in (0, 1], got {q!r}")
+        _set(self, "goal_fraction", q)
 
 
 @dataclass(frozen=True)
@@ -503,7 +535,8 @@ class PhysicsSpec:
             raise ConfigError(f"physics.evader_elasticity must be in [0, 1], got {self.evader_elasticity!r}")
         _set(self, "model_rate", _choice("physics.model_rate", self.model_rate, MODEL_RATES))
         _set(self, "herder_mode", _choice("physics.herder_mode", self.herder_mode, HERDER_MODES))
-        _set(self, "substeps", _integer("physics.substeps", self.substeps, minimum=1))
+        _set(self, "substeps", _integer("physics.substeps", self.substeps, minimum=1,
+                                                maximum=MAX_SUBSTEPS))
         if isinstance(self.walls, (str, bytes)) or not hasattr(self.walls, "__len__"):
             raise ConfigError(f"physics.walls must be a list of segments [[x0, y0], [x1, y1]], "
                               f"got {self.walls!r}")
@@ -622,6 +655,8 @@ class Scenario:
         top = {f.name for f in fields(cls)}
         kwargs: dict[str, Any] = {}
         for key, value in data.items():
+            if not isinstance(key, str):
+                raise ConfigError(f"{source}: keys must be strings, got {_REPR.repr(key)}")
             if key not in top:
                 _unknown(source, key, _all_keys())
             if key in _SECTIONS:
@@ -630,6 +665,9 @@ class Scenario:
                 spec = _SECTIONS[key]
                 names = _section_keys(key)
                 for sub in value:
+                    if not isinstance(sub, str):
+                        raise ConfigError(f"{source}: keys of [{key}] must be strings, "
+                                          f"got {_REPR.repr(sub)}")
                     if sub not in names:
                         _unknown(source, f"{key}.{sub}", _all_keys())
                 kwargs[key] = spec(**{k: _tuple(v) for k, v in value.items()})
@@ -652,7 +690,8 @@ class Scenario:
         data = self.to_dict()
         for key, value in overrides.items():
             if not isinstance(key, str):
-                raise ConfigError(f"override: keys must be strings like 'herd.count', got {key!r}")
+                raise ConfigError(f"override: keys must be strings like 'herd.count', "
+                                  f"got {_REPR.repr(key)}")
             section, _, sub = key.partition(".")
             if not sub and key in _SECTIONS:
                 raise ConfigError(f"override: {key!r} is a section; set one of its keys, "
@@ -721,6 +760,10 @@ def _all_keys() -> list[str]:
 
 
 def _unknown(source: str, key: str, valid: list[str]) -> None:
+    if key in valid and "." in key:  # a quoted dotted key: "herd.count" = 3
+        section, _, leaf = key.partition(".")
+        raise ConfigError(f"{source}: key {key!r} is quoted, so its dot does not make a "
+                          f"section; write {key} = ... without quotes, or {leaf} = ... in [{section}]")
     last = key.rpartition(".")[2]
     if "." not in key:  # a misspelt section name is closest to the section
         section = difflib.get_close_matches(key, list(_SECTIONS), n=1, cutoff=0.6)
@@ -746,20 +789,18 @@ def load_scenario(path: str | Path) -> Scenario:
     Raises
     ------
     ConfigError
-        If the file is missing, is not valid TOML, or holds an unknown key
+        If the file is missing, not a regular file, larger than 1 MiB, starts
+        with a byte-order mark, is not valid TOML, nests more than
+        :data:`~physherd.parsing.MAX_DEPTH` levels, or holds an unknown key
         or an invalid value.
     """
     p = Path(path)
+    raw = read_regular_file(path, "scenario file")
     try:
-        text = p.read_bytes()
-    except FileNotFoundError:
-        raise ConfigError(f"scenario file not found: {p}") from None
-    except OSError as exc:
-        raise ConfigError(f"cannot read scenario file {p}: {exc.strerror or exc}") from None
-    try:
-        data = tomllib.loads(text.decode("utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{p}: not valid TOML: {exc}") from None
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{p}: not valid TOML: not UTF-8 ({exc.reason} at byte {exc.start})") from None
+    data = loads_toml(text, str(p))
     try:
         return Scenario.from_dict(data, source=str(p))
     except ConfigError as exc:  # name the file in every message, once

@@ -38,7 +38,7 @@ from .watchdog import Watchdog
 from .worlds import World, make_world
 
 __all__ = ["Simulation", "RunResult", "Observer", "initial_positions", "initial_state",
-           "make_controller", "recording_observer", "run_scenario"]
+           "model_period", "make_controller", "recording_observer", "run_scenario"]
 
 #: Called at every scored instant k as ``observer(sim, k, observation, command)``
 #: (the recorder, progress bars, live rendering).
@@ -77,7 +77,20 @@ def initial_state(scenario: Scenario, rng: np.random.Generator
     herd : Herd
     """
     evaders, herders = initial_positions(scenario, rng)
-    return evaders, herders, build_herd(scenario.herd, rng)
+    return evaders, herders, build_herd(scenario.herd, rng, model_period(scenario))
+
+
+def model_period(scenario: Scenario) -> float:
+    """Simulated time between two evaluations of the herd's velocity by the world [s].
+
+    The control period T, or T / substeps when the physics world evaluates
+    the model at every sub-step (``physics.model_rate = "substep"``); the
+    herd's noise term and Strömbom's model clock need it.
+    """
+    p = scenario.physics
+    if scenario.backend == "physics" and p.model_rate == "substep":
+        return scenario.dt / p.substeps
+    return scenario.dt
 
 
 @dataclass
@@ -204,7 +217,7 @@ class Simulation:
         self.rng = np.random.default_rng(s.seed)
         evaders, herders, self.herd = initial_state(s, self.rng)
         self.world.reset(evaders, herders, self.herd, self.rng)
-        self.controller.reset(s, self.rng, self.herd)
+        self.controller.reset(s, self.rng, self.herd.controller_model())
         self.step_count = 0
         self.done = False
         self.stopped_by: str | None = None
@@ -264,7 +277,7 @@ class Simulation:
             if cmd is None:
                 return self.observation
             state = self._advance(cmd)
-            self._score(cmd)
+            self._score(cmd, state is not None)
             if self.stopped_by is not None:
                 self.done = True
                 return self.observation
@@ -318,11 +331,16 @@ class Simulation:
             self.stopped_by, self.error = "watchdog", dog.reason
         return state
 
-    def _score(self, cmd: Command) -> None:
-        """Instant k (finite): the metrics, then every observer."""
+    def _score(self, cmd: Command, applied: bool = False) -> None:
+        """Instant k (finite): the metrics, then every observer.
+
+        ``applied``: whether ``cmd`` was applied to the world over the period
+        that follows (the control effort counts only those).
+        """
         obs = self.observation
         self.metrics_accumulator.update(obs.t, obs.evaders, obs.reference, self.evader_velocity,
-                                        self.applied_herder_velocity)
+                                        self.applied_herder_velocity, obs.herders,
+                                        cmd.velocity if applied else None)
         self._kept = obs.t
         self.clock.mark("metrics")
         for observer in self.observers:

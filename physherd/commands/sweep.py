@@ -105,7 +105,7 @@ def _outcome_line(outcome: Any) -> str:
     if not outcome.ok:
         return f"{outcome.name}: FAILED: {outcome.error}"
     m = outcome.metrics
-    return (f"{outcome.name}: {m['success']}, L_mu {m['L_mu_paper']:.3g} | "
+    return (f"{outcome.name}: {m['success'] or 'undefined'}, L_mu {m['L_mu_paper']:.3g} | "
             f"L_sigma {m['L_sigma_paper']:.3g} (paper units), {m['wall_seconds']:.1f} s")
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 __all__ = ["register", "cmd_table"]
 
@@ -22,6 +23,11 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="one markdown table with the groups (e.g. assignments) side by side")
     p.add_argument("--paper-failures", action="store_true",
                    help="with --compare: only the cells the paper colours yellow or red")
+    p.add_argument("--metric", default="definition1", metavar="NAME",
+                   help="the metric to show and colour by: definition1 (L_mu | L_sigma, the "
+                        "paper's colours; default) or a task metric, chi_final, chi_mean, "
+                        "goal_time, path_length, control_effort (one table, the groups, e.g. "
+                        "controllers, side by side)")
     p.add_argument("--out", metavar="FILE", help="write to FILE instead of stdout")
     p.set_defaults(func=cmd_table)
 
@@ -29,12 +35,24 @@ def register(sub: argparse._SubParsersAction) -> None:
 def cmd_table(args: argparse.Namespace) -> int:
     """Run ``physherd table``; returns the exit code (bad input raises ConfigError)."""
     from ..io import atomic_write
-    from ..table import compare, group_runs, load_runs, render
+    from ..table import compare, group_runs, load_runs, paper_warnings, render
 
-    runs = [r for d in args.dirs for r in load_runs(d)]
-    groups = group_runs(runs)
-    text = compare(groups, args.paper_failures) if args.compare else render(groups, args.format)
-    if args.out:
+    skipped: list[str] = []
+    runs = [r for d in args.dirs for r in load_runs(d, skipped)]
+    warnings = paper_warnings(runs) if args.metric == "definition1" else []
+    if skipped:
+        warnings.insert(0, f"{len(skipped)} metrics.json left out (first: {skipped[0]})")
+    if warnings:  # one line, like an error
+        print(f"physherd table: warning: {'; '.join(warnings)}", file=sys.stderr)
+    if args.metric != "definition1":
+        from ..task_table import task_table
+
+        text = task_table(runs, args.metric, args.format)
+    else:
+        groups = group_runs(runs)
+        text = (compare(groups, args.paper_failures) if args.compare
+                else render(groups, args.format))
+    if args.out is not None:
         atomic_write(args.out, lambda fh: fh.write(text.encode("utf-8")))
     else:
         print(text, end="")
