@@ -46,8 +46,24 @@ from .registry import CONTROLLERS, Parameter, ParameterError, Registry, register
 from .sector import SectorController
 from .strombom import StrombomController
 
-__all__ = ["Assignment", "DynamicAssignment", "convex_hull_vertices", "HerdingController",
-           "ImplicitController", "saturate", "Observation", "Command", "Controller",
-           "EvaderModel", "Parameter", "ParameterError", "Registry", "CONTROLLERS",
-           "ASSIGNMENTS", "KMEANS", "register_controller", "StrombomController",
-           "SectorController"]
+__all__ = [
+    "Assignment",
+    "DynamicAssignment",
+    "convex_hull_vertices",
+    "HerdingController",
+    "ImplicitController",
+    "saturate",
+    "Observation",
+    "Command",
+    "Controller",
+    "EvaderModel",
+    "Parameter",
+    "ParameterError",
+    "Registry",
+    "CONTROLLERS",
+    "ASSIGNMENTS",
+    "KMEANS",
+    "register_controller",
+    "StrombomController",
+    "SectorController",
+]

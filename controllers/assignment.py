@@ -71,8 +71,7 @@ def convex_hull_vertices(x: np.ndarray) -> np.ndarray:
     return np.array([lo, hi] if lo != hi else [lo], dtype=np.intp)
 
 
-def furthest_per_cluster(points: np.ndarray, labels: np.ndarray,
-                         centres: np.ndarray) -> np.ndarray:
+def furthest_per_cluster(points: np.ndarray, labels: np.ndarray, centres: np.ndarray) -> np.ndarray:
     """For each cluster k, the row of ``points`` furthest from its centre (Eq. 13).
 
     Returns
@@ -133,5 +132,4 @@ class DynamicAssignment:
             d2 = ((pts[:, None, :] - centres[None, :, :]) ** 2).sum(axis=2)
             labels = np.argmin(d2, axis=1)
         rows = furthest_per_cluster(pts, labels, centres)
-        return Assignment(hull=hull, labels=labels.astype(np.intp), centres=centres,
-                          controlled=hull[rows])
+        return Assignment(hull=hull, labels=labels.astype(np.intp), centres=centres, controlled=hull[rows])

@@ -33,15 +33,19 @@ from .kmeans import DEFAULT_KMEANS
 from .kmeans import kmeans as kmeans_centres
 from .registry import Registry
 
-__all__ = ["ASSIGNMENTS", "AssignmentMethod", "ConsistentAssignment", "OutlierAssignment",
-           "make_assignment"]
+__all__ = [
+    "ASSIGNMENTS",
+    "AssignmentMethod",
+    "ConsistentAssignment",
+    "OutlierAssignment",
+    "make_assignment",
+]
 
 #: A dynamic-assignment method: ``assign(x, rng) -> Assignment`` each period.
 AssignmentMethod = Union[DynamicAssignment, "ConsistentAssignment", "OutlierAssignment"]
 
 
-def _lloyd(pts: np.ndarray, centres: np.ndarray, iterations: int
-           ) -> tuple[np.ndarray, np.ndarray]:
+def _lloyd(pts: np.ndarray, centres: np.ndarray, iterations: int) -> tuple[np.ndarray, np.ndarray]:
     """Lloyd iterations of KMeans from ``centres`` (an empty cluster is re-seeded).
 
     Returns
@@ -101,8 +105,14 @@ class ConsistentAssignment:
         The evaders controlled in the last period.
     """
 
-    def __init__(self, n_herders: int, n_init: int = 1, kmeans: str = DEFAULT_KMEANS,
-                 iterations: int = 10, hysteresis: float = 0.9) -> None:
+    def __init__(
+        self,
+        n_herders: int,
+        n_init: int = 1,
+        kmeans: str = DEFAULT_KMEANS,
+        iterations: int = 10,
+        hysteresis: float = 0.9,
+    ) -> None:
         self.n_herders = n_herders
         self.n_init = n_init
         self.kmeans = kmeans
@@ -133,14 +143,20 @@ class ConsistentAssignment:
             d2 = ((pts[:, None, :] - centres[None, :, :]) ** 2).sum(axis=2)
             labels = np.argmin(d2, axis=1)
         self.centres_, self.centroid_ = centres, centroid
-        rows = self._keep_previous(hull, pts, labels, centres,
-                                   furthest_per_cluster(pts, labels, centres))
+        rows = self._keep_previous(hull, pts, labels, centres, furthest_per_cluster(pts, labels, centres))
         self.controlled_ = hull[rows]
-        return Assignment(hull=hull, labels=labels.astype(np.intp), centres=centres,
-                          controlled=self.controlled_)
+        return Assignment(
+            hull=hull, labels=labels.astype(np.intp), centres=centres, controlled=self.controlled_
+        )
 
-    def _keep_previous(self, hull: np.ndarray, pts: np.ndarray, labels: np.ndarray,
-                       centres: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    def _keep_previous(
+        self,
+        hull: np.ndarray,
+        pts: np.ndarray,
+        labels: np.ndarray,
+        centres: np.ndarray,
+        rows: np.ndarray,
+    ) -> np.ndarray:
         """Hysteresis on Eq. 13: a cluster keeps last period's controlled evader while it
         is still one of its hull vertices within ``hysteresis`` of the furthest distance."""
         if self.controlled_ is None or self.hysteresis >= 1.0:
@@ -149,8 +165,7 @@ class ConsistentAssignment:
         was = np.isin(hull, self.controlled_)
         rows = rows.copy()
         for k, row in enumerate(rows):  # one entry per cluster (p <= n herders)
-            cand = np.flatnonzero(was & (labels == labels[row])
-                                  & (dist >= self.hysteresis * dist[row]))
+            cand = np.flatnonzero(was & (labels == labels[row]) & (dist >= self.hysteresis * dist[row]))
             if len(cand):
                 rows[k] = cand[np.argmax(dist[cand])]
         return rows
@@ -178,8 +193,7 @@ class OutlierAssignment(DynamicAssignment):
         pts = x[a.hull]
         centroid = np.broadcast_to(x.mean(axis=0), a.centres.shape)
         rows = furthest_per_cluster(pts, a.labels, centroid)
-        return Assignment(hull=a.hull, labels=a.labels, centres=a.centres,
-                          controlled=a.hull[rows])
+        return Assignment(hull=a.hull, labels=a.labels, centres=a.centres, controlled=a.hull[rows])
 
 
 #: Dynamic-assignment methods by name (``controller.assignment``): classes built as
@@ -190,8 +204,9 @@ ASSIGNMENTS.register("consistent", ConsistentAssignment)
 ASSIGNMENTS.register("outlier", OutlierAssignment)
 
 
-def make_assignment(name: str, n_herders: int, n_init: int = 1, kmeans: str = DEFAULT_KMEANS
-                    ) -> AssignmentMethod:
+def make_assignment(
+    name: str, n_herders: int, n_init: int = 1, kmeans: str = DEFAULT_KMEANS
+) -> AssignmentMethod:
     """The assignment method ``name`` (one of :data:`ASSIGNMENTS`) for ``n_herders``,
     clustering with the KMeans implementation ``kmeans``.
 

@@ -76,8 +76,7 @@ def stability_condition(F: Any, H: Any) -> StabilityReport:
     scale = float(np.abs(block).max())
     unit = block / scale
     eig = scale * np.linalg.eigvalsh(0.5 * (unit + unit.T))
-    return StabilityReport(stable=bool(np.all(eig < 0)), eigenvalues=eig,
-                           margin=float(-eig.max()))
+    return StabilityReport(stable=bool(np.all(eig < 0)), eigenvalues=eig, margin=float(-eig.max()))
 
 
 def check_gains(F: float, H: float) -> None:
@@ -87,7 +86,24 @@ def check_gains(F: float, H: float) -> None:
         raise ParameterError(
             f"gains F={F:g}, H={H:g} break the stability condition of Eq. 10: "
             f"[[-F, 0.5I], [0.5I, -H]] must be negative definite (needs F*H > 0.25; "
-            f"largest eigenvalue {rep.eigenvalues.max():.4g})")
+            f"largest eigenvalue {rep.eigenvalues.max():.4g})"
+        )
+
+
+def _cascade(control: Any, F: float, H: float) -> dict[str, float]:
+    """Peak and settling time of e in ``e' = -F e + h, h' = -H h`` after a unit initial h."""
+    cascade = control.ss([[-F, 1.0], [0.0, -H]], [[0.0], [0.0]], [[1.0, 0.0]], [[0.0]])
+    horizon = 10.0 * max(1.0 / F, 1.0 / H)
+    t = np.linspace(0.0, horizon, 20001)
+    resp = control.initial_response(cascade, T=t, X0=[0.0, 1.0])
+    e = np.squeeze(resp.outputs)
+    peak = float(e.max())
+    settled = np.flatnonzero(np.abs(e) > 0.02 * peak)
+    return {
+        "peak": peak,
+        "peak_time": float(t[np.argmax(e)]),
+        "settling_time": float(t[settled[-1]]) if len(settled) else 0.0,
+    }
 
 
 def analyse_gains(F: float, H: float, dt: float | None = None) -> dict[str, Any]:
@@ -114,29 +130,30 @@ def analyse_gains(F: float, H: float, dt: float | None = None) -> dict[str, Any]
 
     rep = stability_condition(F, H)
     out: dict[str, Any] = {
-        "F": F, "H": H,
-        "condition": {"stable": rep.stable, "eigenvalues": rep.eigenvalues.tolist(),
-                      "margin": rep.margin},
+        "F": F,
+        "H": H,
+        "condition": {
+            "stable": rep.stable,
+            "eigenvalues": rep.eigenvalues.tolist(),
+            "margin": rep.margin,
+        },
     }
     for name, k in (("centroid", F), ("h", H)):
         sys = control.ss([[-k]], [[k]], [[1.0]], [[0.0]])
         info = control.step_info(sys)
-        out[name] = {"time_constant": 1.0 / k, "rise_time": float(info["RiseTime"]),
-                     "settling_time": float(info["SettlingTime"]),
-                     "overshoot_percent": float(info["Overshoot"])}
-    # e' = -F e + h, h' = -H h: response of e to a unit initial h
-    cascade = control.ss([[-F, 1.0], [0.0, -H]], [[0.0], [0.0]], [[1.0, 0.0]], [[0.0]])
-    horizon = 10.0 * max(1.0 / F, 1.0 / H)
-    t = np.linspace(0.0, horizon, 20001)
-    resp = control.initial_response(cascade, T=t, X0=[0.0, 1.0])
-    e = np.squeeze(resp.outputs)
-    peak = float(e.max())
-    settled = np.flatnonzero(np.abs(e) > 0.02 * peak)
-    out["cascade"] = {"peak": peak, "peak_time": float(t[np.argmax(e)]),
-                      "settling_time": float(t[settled[-1]]) if len(settled) else 0.0}
+        out[name] = {
+            "time_constant": 1.0 / k,
+            "rise_time": float(info["RiseTime"]),
+            "settling_time": float(info["SettlingTime"]),
+            "overshoot_percent": float(info["Overshoot"]),
+        }
+    out["cascade"] = _cascade(control, F, H)
     if dt is not None:
         poles = {"F": 1.0 - F * dt, "H": 1.0 - H * dt}
-        out["discrete"] = {"dt": dt, "poles": poles,
-                           "stable": bool(all(abs(p) < 1.0 for p in poles.values())),
-                           "marginal": bool(any(np.isclose(abs(p), 1.0) for p in poles.values()))}
+        out["discrete"] = {
+            "dt": dt,
+            "poles": poles,
+            "stable": bool(all(abs(p) < 1.0 for p in poles.values())),
+            "marginal": bool(any(np.isclose(abs(p), 1.0) for p in poles.values())),
+        }
     return out

@@ -24,8 +24,8 @@ from .gains import check_gains
 from .implicit import ImplicitController
 from .interface import NULL_CLOCK, Command, EvaderModel, Observation, StageClock
 from .kmeans import DEFAULT_KMEANS, KMEANS
-from .regroup import free_herders, regroup_velocity
 from .registry import Parameter, register_controller
+from .regroup import free_herders, regroup_velocity
 
 __all__ = ["HerdingController"]
 
@@ -55,27 +55,60 @@ class HerdingController:
     #: The scenario keys are the paper's names, without a prefix.
     prefix: ClassVar[str] = ""
     parameters: ClassVar[tuple[Parameter, ...]] = (
-        Parameter("F", 0.25, "1/s", "gain of the desired evader dynamics f* = -F (x - x*) (Eq. 10)",
-                  positive=True),
-        Parameter("H", 50.0, "1/s", "gain of the desired h dynamics h* = -H h (Eq. 10)",
-                  positive=True),
-        Parameter("damping", 1e-3, "", "lambda of the damped least-squares inverse of J_u (Eq. 8)",
-                  positive=True),
-        Parameter("model", "reduced", "", "the controller's f_E: reduced (the authors') or full",
-                  choices=("reduced", "full")),
+        Parameter(
+            "F",
+            0.25,
+            "1/s",
+            "gain of the desired evader dynamics f* = -F (x - x*) (Eq. 10)",
+            positive=True,
+        ),
+        Parameter("H", 50.0, "1/s", "gain of the desired h dynamics h* = -H h (Eq. 10)", positive=True),
+        Parameter(
+            "damping",
+            1e-3,
+            "",
+            "lambda of the damped least-squares inverse of J_u (Eq. 8)",
+            positive=True,
+        ),
+        Parameter(
+            "model",
+            "reduced",
+            "",
+            "the controller's f_E: reduced (the authors') or full",
+            choices=("reduced", "full"),
+        ),
         Parameter("feedforward", False, "", "add the reference's F xdot* + xddot* to dh/dt"),
         Parameter("kmeans_n_init", 1, "", "KMeans restarts per assignment (Eq. 12)", minimum=1),
-        Parameter("assignment", "paper", "", "dynamic-assignment method (Eqs. 11-13 or a variant)",
-                  choices=ASSIGNMENTS),
-        Parameter("kmeans", DEFAULT_KMEANS, "", "KMeans implementation of the assignment",
-                  choices=KMEANS),
-        Parameter("regroup_radius", 0.0, "m", "beyond the paper: herders with no evader this "
-                  "close circle back behind the herd (0: the paper)", minimum=0.0),
-        Parameter("regroup_standoff", 20.0, "m", "distance a regrouping herder keeps from the "
-                  "herd", minimum=0.0),
-        Parameter("controlled_per_herder", 1, "", "beyond the paper: up to this many controlled "
-                  "evaders per herder, p = min(|C|, k n) clusters (1: the paper's Eq. 12)",
-                  minimum=1),
+        Parameter(
+            "assignment",
+            "paper",
+            "",
+            "dynamic-assignment method (Eqs. 11-13 or a variant)",
+            choices=ASSIGNMENTS,
+        ),
+        Parameter("kmeans", DEFAULT_KMEANS, "", "KMeans implementation of the assignment", choices=KMEANS),
+        Parameter(
+            "regroup_radius",
+            0.0,
+            "m",
+            "beyond the paper: herders with no evader this close circle back behind the herd (0: the paper)",
+            minimum=0.0,
+        ),
+        Parameter(
+            "regroup_standoff",
+            20.0,
+            "m",
+            "distance a regrouping herder keeps from the herd",
+            minimum=0.0,
+        ),
+        Parameter(
+            "controlled_per_herder",
+            1,
+            "",
+            "beyond the paper: up to this many controlled "
+            "evaders per herder, p = min(|C|, k n) clusters (1: the paper's Eq. 12)",
+            minimum=1,
+        ),
     )
 
     def __init__(self) -> None:
@@ -98,10 +131,14 @@ class HerdingController:
         self.spec, self.rng, self.model = spec, rng, model
         self.n_herders, self.v_max = team.count, team.v_max
         self.assignment: AssignmentMethod = make_assignment(
-            spec.assignment, team.count * spec.controlled_per_herder, spec.kmeans_n_init,
-            spec.kmeans)
-        self.implicit = ImplicitController(spec.F, spec.H, spec.damping, team.v_max,
-                                           spec.model, spec.feedforward)
+            spec.assignment,
+            team.count * spec.controlled_per_herder,
+            spec.kmeans_n_init,
+            spec.kmeans,
+        )
+        self.implicit = ImplicitController(
+            spec.F, spec.H, spec.damping, team.v_max, spec.model, spec.feedforward
+        )
         self.free_ = np.zeros(team.count, dtype=bool)
 
     def act(self, observation: Observation) -> Command:
@@ -114,13 +151,24 @@ class HerdingController:
             free = free_herders(obs.evaders, obs.herders, self.spec.regroup_radius)
             self.clock.mark("regroup")
         self.free_ = np.zeros(self.n_herders, dtype=bool) if free is None else free
-        v = self.implicit.velocity(self.model, obs.evaders, obs.herders, a.controlled,
-                                   obs.reference, obs.reference_velocity,
-                                   obs.reference_acceleration,
-                                   active=None if free is None else ~free)
+        v = self.implicit.velocity(
+            self.model,
+            obs.evaders,
+            obs.herders,
+            a.controlled,
+            obs.reference,
+            obs.reference_velocity,
+            obs.reference_acceleration,
+            active=None if free is None else ~free,
+        )
         self.clock.mark("controller")
         if free is not None and free.any():
-            v[free] = regroup_velocity(obs.evaders, obs.herders[free], obs.reference,
-                                       self.spec.regroup_standoff, self.v_max)
+            v[free] = regroup_velocity(
+                obs.evaders,
+                obs.herders[free],
+                obs.reference,
+                self.spec.regroup_standoff,
+                self.v_max,
+            )
             self.clock.mark("regroup")
         return Command(velocity=v, assignment=a)

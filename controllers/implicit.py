@@ -54,8 +54,15 @@ class ImplicitController:
         h of the last call (Eq. 6), for diagnostics.
     """
 
-    def __init__(self, F: float = 0.25, H: float = 50.0, damping: float = 1e-3,
-                 v_max: float = 4.0, model: str = "reduced", feedforward: bool = False) -> None:
+    def __init__(
+        self,
+        F: float = 0.25,
+        H: float = 50.0,
+        damping: float = 1e-3,
+        v_max: float = 4.0,
+        model: str = "reduced",
+        feedforward: bool = False,
+    ) -> None:
         self.F = F
         self.H = H
         self.damping = damping
@@ -63,10 +70,17 @@ class ImplicitController:
         self.model = model
         self.feedforward = feedforward
 
-    def velocity(self, herd: EvaderModel, x: np.ndarray, u: np.ndarray, controlled: np.ndarray,
-                 reference: np.ndarray, reference_velocity: np.ndarray,
-                 reference_acceleration: np.ndarray | None = None,
-                 active: np.ndarray | None = None) -> np.ndarray:
+    def velocity(
+        self,
+        herd: EvaderModel,
+        x: np.ndarray,
+        u: np.ndarray,
+        controlled: np.ndarray,
+        reference: np.ndarray,
+        reference_velocity: np.ndarray,
+        reference_acceleration: np.ndarray | None = None,
+        active: np.ndarray | None = None,
+    ) -> np.ndarray:
         """Herder velocity command udot (Eq. 8), saturated at v_max.
 
         Parameters

@@ -89,8 +89,9 @@ class EvaderModel(Protocol):
         """f(x, u) of every evader, shape (m, 2) [m/s]."""
         ...
 
-    def controlled_dynamics(self, x: np.ndarray, u: np.ndarray, controlled: np.ndarray,
-                            model: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def controlled_dynamics(
+        self, x: np.ndarray, u: np.ndarray, controlled: np.ndarray, model: str
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """f_E and its Jacobians for the controlled evaders E (Eq. 9).
 
         Returns ``(f_E (2p,), df_E/dx_E (2p, 2p), df_E/du (2p, 2n), drift (2p,))``

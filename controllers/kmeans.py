@@ -35,8 +35,7 @@ from .registry import Registry
 __all__ = ["DEFAULT_KMEANS", "KMEANS", "kmeans", "lloyd_kmeans", "sklearn_kmeans"]
 
 #: KMeans implementations by name (``controller.kmeans``): ``f(pts, k, n_init, seed) -> centres``.
-KMEANS: Registry[Callable[[np.ndarray, int, int, int], np.ndarray]] = Registry(
-    "KMeans implementation")
+KMEANS: Registry[Callable[[np.ndarray, int, int, int], np.ndarray]] = Registry("KMeans implementation")
 
 #: The default ``controller.kmeans``: scikit-learn's algorithm in numpy.
 DEFAULT_KMEANS = "numpy"
@@ -79,7 +78,7 @@ def _plusplus(x: np.ndarray, k: int, rs: np.random.RandomState) -> np.ndarray:
     cdf /= cdf[-1]
     first = int(cdf.searchsorted(rs.random_sample(), side="right"))
     centres[0] = x[first]
-    closest = _expanded_sq_dist(x[first:first + 1], x, xx)  # (1, n)
+    closest = _expanded_sq_dist(x[first : first + 1], x, xx)  # (1, n)
     pot = closest @ weights  # (1,)
     for c in range(1, k):
         draws = rs.uniform(size=trials) * pot
@@ -100,8 +99,9 @@ def _nearest(x: np.ndarray, centres: np.ndarray) -> np.ndarray:
     return nearest
 
 
-def _relocate_empty(x: np.ndarray, old: np.ndarray, labels: np.ndarray, sums: np.ndarray,
-                    counts: np.ndarray) -> None:
+def _relocate_empty(
+    x: np.ndarray, old: np.ndarray, labels: np.ndarray, sums: np.ndarray, counts: np.ndarray
+) -> None:
     """Give each empty cluster the point furthest from its centre (scikit-learn's rule)."""
     empty = np.flatnonzero(counts == 0)
     if not len(empty):
@@ -109,7 +109,7 @@ def _relocate_empty(x: np.ndarray, old: np.ndarray, labels: np.ndarray, sums: np
     dist = ((x - old[labels]) ** 2).sum(axis=1)
     if np.max(dist) == 0:
         return
-    far = np.argpartition(dist, -len(empty))[:-len(empty) - 1:-1]
+    far = np.argpartition(dist, -len(empty))[: -len(empty) - 1 : -1]
     for new_id, i in zip(empty, far, strict=True):  # a few clusters at most
         sums[labels[i]] -= x[i]
         sums[new_id] = x[i]
@@ -117,8 +117,9 @@ def _relocate_empty(x: np.ndarray, old: np.ndarray, labels: np.ndarray, sums: np
         counts[labels[i]] -= 1.0
 
 
-def _lloyd(x: np.ndarray, centres: np.ndarray, tol: float,
-           max_iter: int = 300) -> tuple[np.ndarray, np.ndarray, float]:
+def _lloyd(
+    x: np.ndarray, centres: np.ndarray, tol: float, max_iter: int = 300
+) -> tuple[np.ndarray, np.ndarray, float]:
     """Lloyd iterations from ``centres`` (scikit-learn's ``_kmeans_single_lloyd``).
 
     Returns labels, centres and inertia.
@@ -129,8 +130,7 @@ def _lloyd(x: np.ndarray, centres: np.ndarray, tol: float,
     for _ in range(max_iter):
         labels = _nearest(x, centres)
         counts = np.bincount(labels, minlength=k).astype(float)
-        sums: np.ndarray = np.column_stack([np.bincount(labels, x[:, 0], k),
-                                            np.bincount(labels, x[:, 1], k)])
+        sums: np.ndarray = np.column_stack([np.bincount(labels, x[:, 0], k), np.bincount(labels, x[:, 1], k)])
         _relocate_empty(x, centres, labels, sums, counts)
         full = counts > 0
         sums[full] *= (1.0 / counts[full])[:, None]
@@ -200,8 +200,7 @@ KMEANS.register("sklearn", sklearn_kmeans)
 KMEANS.register("numpy", lloyd_kmeans)
 
 
-def kmeans(pts: np.ndarray, k: int, n_init: int, seed: int, backend: str = DEFAULT_KMEANS
-           ) -> np.ndarray:
+def kmeans(pts: np.ndarray, k: int, n_init: int, seed: int, backend: str = DEFAULT_KMEANS) -> np.ndarray:
     """KMeans centres of ``pts`` (h, 2) with the implementation ``backend`` (:data:`KMEANS`).
 
     Raises

@@ -20,8 +20,14 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Any, Generic, TypeVar
 
-__all__ = ["Parameter", "ParameterError", "Registry", "declared_parameters", "CONTROLLERS",
-           "register_controller"]
+__all__ = [
+    "Parameter",
+    "ParameterError",
+    "Registry",
+    "declared_parameters",
+    "CONTROLLERS",
+    "register_controller",
+]
 
 T = TypeVar("T")
 C = TypeVar("C", bound=type)

@@ -54,13 +54,14 @@ def free_herders(x: np.ndarray, u: np.ndarray, radius: float) -> np.ndarray:
     # O(m n) in blocks of evaders: no (m, n, 2) array for big herds
     block = max(1, (1 << 16) // max(1, len(u)))
     for a in range(0, len(x), block):
-        d = x[a:a + block, None, :] - u[None, :, :]
+        d = x[a : a + block, None, :] - u[None, :, :]
         free &= (np.einsum("knc,knc->kn", d, d) > r2).all(axis=0)
     return free
 
 
-def regroup_velocity(x: np.ndarray, u: np.ndarray, reference: np.ndarray,
-                     standoff: float, v_max: float) -> np.ndarray:
+def regroup_velocity(
+    x: np.ndarray, u: np.ndarray, reference: np.ndarray, standoff: float, v_max: float
+) -> np.ndarray:
     """Velocities [m/s] that take herders ``u`` around the herd ``x`` to behind it.
 
     Parameters

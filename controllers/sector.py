@@ -77,8 +77,9 @@ def sector_of(points: np.ndarray, goal: np.ndarray, n: int, phi0: float) -> np.n
     return np.asarray(np.minimum((bearing * n / (2.0 * np.pi)).astype(np.intp), n - 1))
 
 
-def sector_targets(x: np.ndarray, goal: np.ndarray, n: int, phi0: float, g: SectorGains
-                   ) -> tuple[np.ndarray, np.ndarray]:
+def sector_targets(
+    x: np.ndarray, goal: np.ndarray, n: int, phi0: float, g: SectorGains
+) -> tuple[np.ndarray, np.ndarray]:
     """Each herder's target point and selected evader (-1 when it waits).
 
     Returns
@@ -90,8 +91,7 @@ def sector_targets(x: np.ndarray, goal: np.ndarray, n: int, phi0: float, g: Sect
     dist = np.sqrt(np.einsum("ij,ij->i", rel, rel))
     sector = sector_of(x, goal, n, phi0)
     eligible = dist > g.goal_radius
-    key = np.where((sector[None, :] == np.arange(n)[:, None]) & eligible[None, :],
-                   dist[None, :], -1.0)
+    key = np.where((sector[None, :] == np.arange(n)[:, None]) & eligible[None, :], dist[None, :], -1.0)
     pick = np.argmax(key, axis=1)
     found = key[np.arange(n), pick] >= 0.0
     unit = rel[pick] / np.maximum(dist[pick], 1e-12)[:, None]
@@ -101,8 +101,9 @@ def sector_targets(x: np.ndarray, goal: np.ndarray, n: int, phi0: float, g: Sect
     return np.where(found[:, None], push, rest), np.where(found, pick, -1)
 
 
-def sector_velocity(x: np.ndarray, u: np.ndarray, goal: np.ndarray, phi0: float,
-                    v_max: float, g: SectorGains) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def sector_velocity(
+    x: np.ndarray, u: np.ndarray, goal: np.ndarray, phi0: float, v_max: float, g: SectorGains
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``udot_k = sat(k_p (P_k - u_k), v_max)`` toward each herder's target.
 
     Returns
@@ -137,8 +138,7 @@ class SectorController:
         Their target points in the last period [m].
     """
 
-    parameters: ClassVar[tuple[Parameter, ...]] = gain_parameters(
-        SectorGains, _DOCS, ("gain",))
+    parameters: ClassVar[tuple[Parameter, ...]] = gain_parameters(SectorGains, _DOCS, ("gain",))
 
     def __init__(self, gains: SectorGains | None = None, v_max: float = 4.0) -> None:
         self.gains = gains if gains is not None else SectorGains()
@@ -156,8 +156,7 @@ class SectorController:
         if self.phi0 is None:
             first = u[0] - goal
             self.phi0 = float(np.arctan2(first[1], first[0])) - np.pi / len(u)
-        v, self.targets_, self.selected_ = sector_velocity(x, u, goal, self.phi0, self.v_max,
-                                                           self.gains)
+        v, self.targets_, self.selected_ = sector_velocity(x, u, goal, self.phi0, self.v_max, self.gains)
         return v
 
     def act(self, observation: Observation) -> Command:

@@ -53,9 +53,18 @@ from .geometry import saturate, unit_rows
 from .interface import Command, EvaderModel, Observation
 from .registry import Parameter, register_controller
 
-__all__ = ["StrombomGains", "strombom_targets", "strombom_velocity", "slot_angles",
-           "nearest_slot", "detour", "StrombomController", "target_assignment", "gain_parameters",
-           "gains_of"]
+__all__ = [
+    "StrombomGains",
+    "strombom_targets",
+    "strombom_velocity",
+    "slot_angles",
+    "nearest_slot",
+    "detour",
+    "StrombomController",
+    "target_assignment",
+    "gain_parameters",
+    "gains_of",
+]
 
 
 @dataclass(frozen=True)
@@ -105,8 +114,9 @@ _DOCS = {
 }
 
 
-def gain_parameters(gains: type, docs: dict[str, tuple[str, str]],
-                    positive: tuple[str, ...]) -> tuple[Parameter, ...]:
+def gain_parameters(
+    gains: type, docs: dict[str, tuple[str, str]], positive: tuple[str, ...]
+) -> tuple[Parameter, ...]:
     """The scenario parameters of a gains dataclass: one :class:`Parameter` per field."""
     out = []
     for f in fields(gains):
@@ -138,8 +148,9 @@ def nearest_slot(bearing: np.ndarray, slots: np.ndarray) -> np.ndarray:
     return np.asarray(np.argmin(np.abs(diff), axis=1))
 
 
-def strombom_targets(x: np.ndarray, goal: np.ndarray, n: int, g: StrombomGains
-                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def strombom_targets(
+    x: np.ndarray, goal: np.ndarray, n: int, g: StrombomGains
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Each herder's target point (module docstring) and whether it is collecting.
 
     Parameters
@@ -175,12 +186,14 @@ def strombom_targets(x: np.ndarray, goal: np.ndarray, n: int, g: StrombomGains
     collecting = far_dist > g.r_a * m ** (2.0 / 3.0)
     out_dir = rel[far] / np.maximum(far_dist, 1e-12)[:, None]
     collect = x[far] + g.r_a * out_dir
-    return (np.where(collecting[:, None], collect, drive), collecting,
-            np.where(far_dist >= 0.0, far, -1))
+    return (
+        np.where(collecting[:, None], collect, drive),
+        collecting,
+        np.where(far_dist >= 0.0, far, -1),
+    )
 
 
-def detour(u: np.ndarray, targets: np.ndarray, centre: np.ndarray, step: float = np.pi / 4
-           ) -> np.ndarray:
+def detour(u: np.ndarray, targets: np.ndarray, centre: np.ndarray, step: float = np.pi / 4) -> np.ndarray:
     """Waypoints that take herders around the herd to their targets (module docstring).
 
     Parameters
@@ -212,9 +225,9 @@ def detour(u: np.ndarray, targets: np.ndarray, centre: np.ndarray, step: float =
     return np.where(blocked[:, None], way, targets)
 
 
-def strombom_velocity(x: np.ndarray, u: np.ndarray, goal: np.ndarray, v_max: float,
-                      g: StrombomGains
-                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def strombom_velocity(
+    x: np.ndarray, u: np.ndarray, goal: np.ndarray, v_max: float, g: StrombomGains
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Herder velocities of the rule: to the target at full speed, zero near an evader.
 
     ``udot_k = sat((W_k - u_k) / t_a, v_max)`` toward the waypoint W_k of
@@ -258,7 +271,8 @@ class StrombomController:
     """
 
     parameters: ClassVar[tuple[Parameter, ...]] = gain_parameters(
-        StrombomGains, _DOCS, ("r_a", "approach_time"))
+        StrombomGains, _DOCS, ("r_a", "approach_time")
+    )
 
     def __init__(self, gains: StrombomGains | None = None, v_max: float = 4.0) -> None:
         self.gains = gains if gains is not None else StrombomGains()
@@ -274,13 +288,11 @@ class StrombomController:
     def velocity(self, x: np.ndarray, u: np.ndarray, goal: np.ndarray) -> np.ndarray:
         """Herder velocities [m/s] for evaders ``x``, herders ``u`` and goal x*."""
         g = self.gains
-        v, self.targets_, self.collecting_, self.furthest_ = strombom_velocity(
-            x, u, goal, self.v_max, g)
+        v, self.targets_, self.collecting_, self.furthest_ = strombom_velocity(x, u, goal, self.v_max, g)
         centre = x.mean(axis=0)
         miss = float(np.linalg.norm(centre - goal))
         if self.holding:
-            self.holding = miss <= g.resume_radius and not (g.resume_collect
-                                                              and self.collecting_.any())
+            self.holding = miss <= g.resume_radius and not (g.resume_collect and self.collecting_.any())
         else:
             self.holding = bool(miss <= g.hold_radius and not self.collecting_.any())
         if self.holding:
@@ -303,5 +315,9 @@ def target_assignment(targets: np.ndarray, chosen: np.ndarray) -> Assignment:
     ``controlled`` the evaders they act on.
     """
     none = np.zeros(0, dtype=np.intp)
-    return Assignment(hull=none, labels=none, centres=np.asarray(targets, dtype=float),
-                      controlled=np.asarray(chosen, dtype=np.intp))
+    return Assignment(
+        hull=none,
+        labels=none,
+        centres=np.asarray(targets, dtype=float),
+        controlled=np.asarray(chosen, dtype=np.intp),
+    )

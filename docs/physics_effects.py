@@ -57,8 +57,14 @@ def grid() -> list[dict[str, Any]]:
     runs = []
     for cell in CELLS:
         for backend in ("physics", "kinematic"):
-            runs.append({"case": cell, "backend": backend,
-                         "radius": 0.4 if backend == "physics" else None, "v_max": 4.0})
+            runs.append(
+                {
+                    "case": cell,
+                    "backend": backend,
+                    "radius": 0.4 if backend == "physics" else None,
+                    "v_max": 4.0,
+                }
+            )
     for case in CASES:
         # the kinematic reference and the radius sweep first, then v_max (3 m/s last)
         runs.append({"case": case, "backend": "kinematic", "radius": None, "v_max": 4.0})
@@ -69,8 +75,15 @@ def grid() -> list[dict[str, Any]]:
             runs.append({"case": case, "backend": "kinematic", "radius": None, "v_max": v})
         if case.startswith("inverse m=50"):
             for name in VARIANTS:
-                runs.append({"case": case, "backend": "physics", "radius": 0.4,
-                             "v_max": 4.0, "variant": name})
+                runs.append(
+                    {
+                        "case": case,
+                        "backend": "physics",
+                        "radius": 0.4,
+                        "v_max": 4.0,
+                        "variant": name,
+                    }
+                )
     return runs
 
 
@@ -84,8 +97,14 @@ def run_one(run: dict[str, Any]) -> dict[str, Any]:
     from physherd.simulation import Simulation
 
     over = dict({**CASES, **CELLS}[run["case"]])
-    over.update({"backend": run["backend"], "herd.v_max": run["v_max"],
-                 "herders.v_max": run["v_max"], "seed": 0})
+    over.update(
+        {
+            "backend": run["backend"],
+            "herd.v_max": run["v_max"],
+            "herders.v_max": run["v_max"],
+            "seed": 0,
+        }
+    )
     if run["radius"] is not None:
         over["physics.evader_radius"] = run["radius"]
     over.update(VARIANTS.get(run.get("variant", ""), {}))
@@ -110,9 +129,12 @@ def cmd_run(jobs: int) -> None:
             with RESULTS.open("a") as f:
                 f.write(json.dumps(rec) + "\n")
             m = rec["metrics"]
-            print(f"{rec['case']:24s} {rec['backend']:9s} r={rec['radius']} v_max={rec['v_max']}: "
-                  f"L_mu={m['L_mu']:.3g} m L_sigma={m['L_sigma']:.3g} m^2 {m['success']} "
-                  f"({m['wall_seconds']:.0f} s)", flush=True)
+            print(
+                f"{rec['case']:24s} {rec['backend']:9s} r={rec['radius']} v_max={rec['v_max']}: "
+                f"L_mu={m['L_mu']:.3g} m L_sigma={m['L_sigma']:.3g} m^2 {m['success']} "
+                f"({m['wall_seconds']:.0f} s)",
+                flush=True,
+            )
 
 
 #: Densest packing fraction of equal discs (hexagonal), pi / (2 sqrt 3).
@@ -127,17 +149,24 @@ def packing_floor(m: int, radius: float) -> float:
     ``L_sigma >= sqrt(2) m r^2 / (4 phi_hex)`` (no other shape of the same area
     has a smaller second moment).
     """
-    return 2 ** 0.5 * m * radius ** 2 / (4 * PHI_HEX)
+    return 2**0.5 * m * radius**2 / (4 * PHI_HEX)
 
 
 def _series(recs, case, backend, **fixed):
-    out = [r for r in recs if r["case"] == case and r["backend"] == backend
-           and not r.get("variant") and all(r[k] == v for k, v in fixed.items())]
+    out = [
+        r
+        for r in recs
+        if r["case"] == case
+        and r["backend"] == backend
+        and not r.get("variant")
+        and all(r[k] == v for k, v in fixed.items())
+    ]
     return out
 
 
 def cmd_plot() -> None:
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -159,13 +188,22 @@ def cmd_plot() -> None:
                 if axis == "radius" and kin:
                     ax.axhline(kin[0]["metrics"][metric], color="k", ls="--", label="kinematic")
                 elif kin:
-                    ax.plot([r["v_max"] for r in kin], [r["metrics"][metric] for r in kin], "s--k",
-                            label="kinematic")
+                    ax.plot(
+                        [r["v_max"] for r in kin],
+                        [r["metrics"][metric] for r in kin],
+                        "s--k",
+                        label="kinematic",
+                    )
                 if axis == "radius" and metric == "L_sigma":
                     m = CASES[case]["herd.count"]
                     rr = [x / 50 for x in range(1, 51)]
-                    ax.plot(rr, [packing_floor(m, x) for x in rr], ":", color="gray",
-                            label="densest packing")
+                    ax.plot(
+                        rr,
+                        [packing_floor(m, x) for x in rr],
+                        ":",
+                        color="gray",
+                        label="densest packing",
+                    )
                 if metric == "L_sigma":
                     ax.axhline(100.0, color="tab:orange", lw=0.8, label="yellow above (100 m$^2$)")
                 else:
@@ -180,18 +218,27 @@ def cmd_plot() -> None:
         plt.close(fig)
     for case in CASES:
         m = CASES[case]["herd.count"]
-        print(case, "packing floor of L_sigma [m^2]:",
-              ", ".join(f"r={r:g}: {packing_floor(m, r):.3g}" for r in RADII))
-    print("| case | backend | radius [m] | v_max [m/s] | L_mu [m] | L_sigma [m^2] | class | contacts/sub-step | max penetration [m] | wall [s] |")
+        print(
+            case,
+            "packing floor of L_sigma [m^2]:",
+            ", ".join(f"r={r:g}: {packing_floor(m, r):.3g}" for r in RADII),
+        )
+    print(
+        "| case | backend | radius [m] | v_max [m/s] | L_mu [m] | L_sigma [m^2] | class | contacts/sub-step | max penetration [m] | wall [s] |"
+    )
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
-    for r in sorted(recs, key=lambda r: (r["case"], r.get("variant", ""), r["backend"], r["v_max"],
-                                         r["radius"] or 0)):
+    for r in sorted(
+        recs,
+        key=lambda r: (r["case"], r.get("variant", ""), r["backend"], r["v_max"], r["radius"] or 0),
+    ):
         m = r["metrics"]
         backend = r["backend"] + (f", {r['variant']}" if r.get("variant") else "")
-        print(f"| {r['case']} | {backend} | {'-' if r['radius'] is None else r['radius']} | "
-              f"{r['v_max']:g} | {m['L_mu']:.3g} | {m['L_sigma']:.3g} | {m['success']} | "
-              f"{m.get('physics_contacts_mean', 0):.3g} | {m.get('physics_max_penetration', 0):.3g} | "
-              f"{m['wall_seconds']:.0f} |")
+        print(
+            f"| {r['case']} | {backend} | {'-' if r['radius'] is None else r['radius']} | "
+            f"{r['v_max']:g} | {m['L_mu']:.3g} | {m['L_sigma']:.3g} | {m['success']} | "
+            f"{m.get('physics_contacts_mean', 0):.3g} | {m.get('physics_max_penetration', 0):.3g} | "
+            f"{m['wall_seconds']:.0f} |"
+        )
 
 
 def main(argv: list[str] | None = None) -> int:

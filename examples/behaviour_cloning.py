@@ -72,18 +72,31 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--duration", type=float, default=60.0, help="episode length [s]")
     ap.add_argument("--train", type=int, default=4, help="training seeds 100..100+N-1")
     ap.add_argument("--test", type=int, default=3, help="held-out seeds 0..N-1")
-    ap.add_argument("--dagger", type=int, default=3,
-                    help="DAgger rounds: the cloned policy plays, the expert labels (0: plain BC)")
+    ap.add_argument(
+        "--dagger",
+        type=int,
+        default=3,
+        help="DAgger rounds: the cloned policy plays, the expert labels (0: plain BC)",
+    )
     ap.add_argument("--observation", default="summary", choices=("summary", "full"))
     args = ap.parse_args(argv)
-    env = FlattenObservation(gymnasium.make(
-        "physherd/Herding-v0", evaders=args.evaders, herders=args.herders,
-        backend=args.backend, duration=args.duration, observation=args.observation,
-        hold_time=None))
+    env = FlattenObservation(
+        gymnasium.make(
+            "physherd/Herding-v0",
+            evaders=args.evaders,
+            herders=args.herders,
+            backend=args.backend,
+            duration=args.duration,
+            observation=args.observation,
+            hold_time=None,
+        )
+    )
     t0 = time.perf_counter()
     x, y = collect(env, range(100, 100 + args.train))
-    model = make_pipeline(StandardScaler(), MLPRegressor(
-        hidden_layer_sizes=(128, 128), max_iter=300, early_stopping=True, random_state=0))
+    model = make_pipeline(
+        StandardScaler(),
+        MLPRegressor(hidden_layer_sizes=(128, 128), max_iter=300, early_stopping=True, random_state=0),
+    )
     model.fit(x, y)
     s = env.unwrapped.scenario
     cloned = ClonedPolicy(model, env.action_space.shape, s.herders.v_max)
@@ -92,20 +105,29 @@ def main(argv: list[str] | None = None) -> None:
         xk, yk = collect(env, seeds, driver=cloned)
         x, y = np.vstack([x, xk]), np.vstack([y, yk])
         model.fit(x, y)
-    print(f"{len(x)} expert-labelled samples ({args.train} expert episodes, {args.dagger} DAgger "
-          f"rounds of {args.train}), fitted in "
-          f"{time.perf_counter() - t0:.0f} s; validation R^2 {model[-1].best_validation_score_:.3f}")
-    policies = {"implicit expert": ControllerPolicy(env), "cloned MLP": cloned,
-                "random": RandomPolicy(env, seed=0)}
-    print(f"Herding-v0, {args.backend}, m={args.evaders}, n={args.herders}, "
-          f"{args.duration:g} s, held-out seeds 0..{args.test - 1}")
+    print(
+        f"{len(x)} expert-labelled samples ({args.train} expert episodes, {args.dagger} DAgger "
+        f"rounds of {args.train}), fitted in "
+        f"{time.perf_counter() - t0:.0f} s; validation R^2 {model[-1].best_validation_score_:.3f}"
+    )
+    policies = {
+        "implicit expert": ControllerPolicy(env),
+        "cloned MLP": cloned,
+        "random": RandomPolicy(env, seed=0),
+    }
+    print(
+        f"Herding-v0, {args.backend}, m={args.evaders}, n={args.herders}, "
+        f"{args.duration:g} s, held-out seeds 0..{args.test - 1}"
+    )
     print("| policy | seed | return | chi | L_mu [m] | L_sigma [m^2] |")
     print("| --- | --- | --- | --- | --- | --- |")
     for name, policy in policies.items():
         for seed in range(args.test):
             r = run_episode(env, policy, seed=seed)
-            print(f"| {name} | {seed} | {r['return']:.1f} | {r['chi']:.2f} | "
-                  f"{r.get('L_mu', float('nan')):.4g} | {r.get('L_sigma', float('nan')):.4g} |")
+            print(
+                f"| {name} | {seed} | {r['return']:.1f} | {r['chi']:.2f} | "
+                f"{r.get('L_mu', float('nan')):.4g} | {r.get('L_sigma', float('nan')):.4g} |"
+            )
 
 
 if __name__ == "__main__":

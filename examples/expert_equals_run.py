@@ -33,25 +33,41 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--herders", type=int, default=4)
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args(argv)
-    flags = ["--model", "inverse", "--evaders", str(args.evaders), "--herders",
-             str(args.herders), "--seed", str(args.seed), "--backend", args.backend]
+    flags = [
+        "--model",
+        "inverse",
+        "--evaders",
+        str(args.evaders),
+        "--herders",
+        str(args.herders),
+        "--seed",
+        str(args.seed),
+        "--backend",
+        args.backend,
+    ]
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "run"
         physherd_main(["run", *flags, "--quiet", "--no-trajectory", "--out", str(out)])
         ref = json.loads((out / "metrics.json").read_text())
-    env = gymnasium.make("physherd/Herding-v0", model="inverse", evaders=args.evaders,
-                         herders=args.herders, backend=args.backend, hold_time=None)
+    env = gymnasium.make(
+        "physherd/Herding-v0",
+        model="inverse",
+        evaders=args.evaders,
+        herders=args.herders,
+        backend=args.backend,
+        hold_time=None,
+    )
     r = run_episode(env, ControllerPolicy(env), seed=args.seed)
     metrics = env.unwrapped.episode.simulation.metrics()
     print(f"physherd run {' '.join(flags)}")
-    print(f"  metrics.json: L_mu = {ref['L_mu']!r} m, L_sigma = {ref['L_sigma']!r} m^2, "
-          f"{ref['steps']} steps")
-    print(f"  Herding-v0 + implicit expert: L_mu = {r['L_mu']!r} m, L_sigma = {r['L_sigma']!r} "
-          f"m^2, {r['steps']} steps, return {r['return']:.1f}, chi {r['chi']:.2f}")
+    print(f"  metrics.json: L_mu = {ref['L_mu']!r} m, L_sigma = {ref['L_sigma']!r} m^2, {ref['steps']} steps")
+    print(
+        f"  Herding-v0 + implicit expert: L_mu = {r['L_mu']!r} m, L_sigma = {r['L_sigma']!r} "
+        f"m^2, {r['steps']} steps, return {r['return']:.1f}, chi {r['chi']:.2f}"
+    )
     differ = [k for k in ref if k not in ("wall_seconds", "scenario") and metrics[k] != ref[k]]
     same = r["L_mu"] == ref["L_mu"] and r["L_sigma"] == ref["L_sigma"]
-    print(f"  L_mu and L_sigma identical: {same}; metrics.json values that differ: "
-          f"{differ or 'none'}")
+    print(f"  L_mu and L_sigma identical: {same}; metrics.json values that differ: {differ or 'none'}")
     return 0 if same and not differ else 1
 
 

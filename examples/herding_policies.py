@@ -27,18 +27,25 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--duration", type=float, default=100.0)
     ap.add_argument("--seeds", type=int, default=2, help="episodes per policy (seeds 0..S-1)")
     args = ap.parse_args(argv)
-    env = gymnasium.make("physherd/Herding-v0", evaders=args.evaders, herders=args.herders,
-                         backend=args.backend, duration=args.duration, hold_time=None)
+    env = gymnasium.make(
+        "physherd/Herding-v0",
+        evaders=args.evaders,
+        herders=args.herders,
+        backend=args.backend,
+        duration=args.duration,
+        hold_time=None,
+    )
     policies = {"random": RandomPolicy(env, seed=0), "implicit expert": ControllerPolicy(env)}
-    print(f"Herding-v0, {args.backend}, m={args.evaders}, n={args.herders}, "
-          f"{args.duration:g} s episodes")
+    print(f"Herding-v0, {args.backend}, m={args.evaders}, n={args.herders}, {args.duration:g} s episodes")
     print("| policy | seed | return | chi | L_mu [m] | L_sigma [m^2] |")
     print("| --- | --- | --- | --- | --- | --- |")
     for name, policy in policies.items():
         for seed in range(args.seeds):
             r = run_episode(env, policy, seed=seed)
-            print(f"| {name} | {seed} | {r['return']:.1f} | {r['chi']:.2f} | "
-                  f"{r.get('L_mu', float('nan')):.4g} | {r.get('L_sigma', float('nan')):.4g} |")
+            print(
+                f"| {name} | {seed} | {r['return']:.1f} | {r['chi']:.2f} | "
+                f"{r.get('L_mu', float('nan')):.4g} | {r.get('L_sigma', float('nan')):.4g} |"
+            )
 
 
 if __name__ == "__main__":

@@ -42,18 +42,29 @@ def main(argv: list[str] | None = None) -> None:
         for robot in ROBOTS:
             folder = Path(args.out) / f"{args.backend}_{robot}_{model}_m{m}_n{n}_s{args.seed}"
             if not (folder / "metrics.json").exists():
-                s = Scenario().replace({"backend": args.backend, "herd.model": model,
-                                        "herd.count": m, "herders.count": n,
-                                        "robot.model": robot, "seed": args.seed})
+                s = Scenario().replace(
+                    {
+                        "backend": args.backend,
+                        "herd.model": model,
+                        "herd.count": m,
+                        "herders.count": n,
+                        "robot.model": robot,
+                        "seed": args.seed,
+                    }
+                )
                 run_to_folder(s, folder)
             met = json.loads((folder / "metrics.json").read_text())
             rows.append((model, m, n, robot, met, path_length(folder)))
-    print(f"| herd | m | n | robot | L_mu [m] | L_sigma [m^2] | class | escaped | "
-          f"herder path [m] | max herder speed [m/s] |")
+    print(
+        "| herd | m | n | robot | L_mu [m] | L_sigma [m^2] | class | escaped | "
+        "herder path [m] | max herder speed [m/s] |"
+    )
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for model, m, n, robot, met, length in rows:
-        print(f"| {model} | {m} | {n} | {robot} | {met['L_mu']:.3g} | {met['L_sigma']:.3g} | "
-              f"{met['success']} | {met['escaped']} | {length:.0f} | {met['max_herder_speed']:.2f} |")
+        print(
+            f"| {model} | {m} | {n} | {robot} | {met['L_mu']:.3g} | {met['L_sigma']:.3g} | "
+            f"{met['success']} | {met['escaped']} | {length:.0f} | {met['max_herder_speed']:.2f} |"
+        )
 
 
 if __name__ == "__main__":

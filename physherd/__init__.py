@@ -27,7 +27,20 @@ from .simulation import RunResult, Simulation, run_scenario
 
 __version__ = "0.1.0"
 
-__all__ = ["Scenario", "load_scenario", "Simulation", "RunResult", "run_scenario",
-           "run_to_folder", "load_run", "ConfigError", "NonFiniteStateError", "PhysherdError",
-           "register_evader_model", "register_world", "register_robot", "register_controller",
-           "__version__"]
+__all__ = [
+    "Scenario",
+    "load_scenario",
+    "Simulation",
+    "RunResult",
+    "run_scenario",
+    "run_to_folder",
+    "load_run",
+    "ConfigError",
+    "NonFiniteStateError",
+    "PhysherdError",
+    "register_evader_model",
+    "register_world",
+    "register_robot",
+    "register_controller",
+    "__version__",
+]

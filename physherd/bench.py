@@ -56,8 +56,16 @@ from .simulation import Simulation, recording_observer
 __all__ = ["STAGES", "StageTimer", "TimedHerd", "bench", "bench_many", "machine_info"]
 
 #: The stages of one control period, in loop order.
-STAGES = ("assignment", "regroup", "controller", "evader_model", "world", "metrics", "record",
-          "observe")
+STAGES = (
+    "assignment",
+    "regroup",
+    "controller",
+    "evader_model",
+    "world",
+    "metrics",
+    "record",
+    "observe",
+)
 
 
 class StageTimer:
@@ -153,8 +161,14 @@ class _Loop:
         sim.reset()
         self.timed = TimedHerd(sim.world.herd)
         sim.world.herd = self.timed  # type: ignore[assignment]  # the controller keeps the real herd
-        self.recorder = Recorder(total, scenario.herd.count, scenario.herders.count,
-                                 sim.herd.model_ids, record_every, dtype)
+        self.recorder = Recorder(
+            total,
+            scenario.herd.count,
+            scenario.herders.count,
+            sim.herd.model_ids,
+            record_every,
+            dtype,
+        )
         sim.observers.append(recording_observer(self.recorder))
 
     def step(self) -> tuple[dict[str, float], float]:
@@ -173,8 +187,14 @@ class _Loop:
         return stages, cpu
 
 
-def bench(scenario: Scenario, steps: int = 200, warmup: int = 20, record_every: int = 1,
-          float32: bool = False, memory_steps: int = 5) -> dict[str, Any]:
+def bench(
+    scenario: Scenario,
+    steps: int = 200,
+    warmup: int = 20,
+    record_every: int = 1,
+    float32: bool = False,
+    memory_steps: int = 5,
+) -> dict[str, Any]:
     """Time ``steps`` control periods of ``scenario`` after ``warmup`` untimed ones.
 
     Single-threaded (:func:`~physherd.runtime.limit_threads`).
@@ -199,32 +219,43 @@ def bench(scenario: Scenario, steps: int = 200, warmup: int = 20, record_every: 
     Returns
     -------
     dict
-        ``evaders``, ``herders``, ``backend``, ``model``, ``controller``,
-        ``kmeans``, ``interactions`` (the repulsion backend that ran),
-        ``steps``, ``warmup``, ``median_step_ms``, ``mean_step_ms``, ``p10_step_ms``, ``p90_step_ms`` (wall time),
-        ``median_step_cpu_ms`` (the thread's CPU time per period: what a busy
-        machine's time slicing does not inflate), ``stages_ms`` (median per
-        stage that ran), ``stage_share`` (share of the summed stage medians),
-        ``steps_per_second``, ``realtime_factor`` (T over the median step),
+        The settings (``evaders``, ``herders``, ``backend``, ``model``,
+        ``controller``, ``kmeans``, ``interactions``: the repulsion backend
+        that ran, ``steps``, ``warmup``), the timings of :func:`_timings` and
         ``peak_traced_bytes``, ``max_rss_bytes``.
     """
     limit_threads(1)
-    loop = _Loop(scenario, warmup + steps + memory_steps, record_every,
-                 np.float32 if float32 else np.float64)
+    loop = _Loop(scenario, warmup + steps + memory_steps, record_every, np.float32 if float32 else np.float64)
     for _ in range(warmup):
         loop.step()
     timed = [loop.step() for _ in range(steps)]
     peak = _traced_peak(loop, memory_steps)
-    return {"backend": scenario.backend, "evaders": scenario.herd.count,
-            "herders": scenario.herders.count, "model": scenario.herd.model,
-            "controller": scenario.controller.kind, "kmeans": scenario.controller.kmeans,
-            "interactions": loop.sim.herd.interactions,
-            "steps": steps, "warmup": warmup, **_timings(timed, scenario.dt),
-            "peak_traced_bytes": peak, "max_rss_bytes": _max_rss(), **loop.sim.world.stats()}
+    return {
+        "backend": scenario.backend,
+        "evaders": scenario.herd.count,
+        "herders": scenario.herders.count,
+        "model": scenario.herd.model,
+        "controller": scenario.controller.kind,
+        "kmeans": scenario.controller.kmeans,
+        "interactions": loop.sim.herd.interactions,
+        "steps": steps,
+        "warmup": warmup,
+        **_timings(timed, scenario.dt),
+        "peak_traced_bytes": peak,
+        "max_rss_bytes": _max_rss(),
+        **loop.sim.world.stats(),
+    }
 
 
 def _timings(timed: list[tuple[dict[str, float], float]], dt: float) -> dict[str, Any]:
-    """Medians and percentiles of the timed periods (see :func:`bench`)."""
+    """Medians and percentiles of the timed periods.
+
+    ``median_step_ms``, ``mean_step_ms``, ``p10_step_ms``, ``p90_step_ms``
+    (wall time), ``median_step_cpu_ms`` (the thread's CPU time per period:
+    what a busy machine's time slicing does not inflate), ``stages_ms``
+    (median per stage that ran), ``stage_share`` (share of the summed stage
+    medians), ``steps_per_second``, ``realtime_factor`` (T over the median).
+    """
     names = [k for k in STAGES if any(k in st for st, _ in timed)]
     times = np.array([[st.get(k, 0.0) for k in names] for st, _ in timed])
     cpu = np.array([c for _, c in timed])
@@ -239,8 +270,9 @@ def _timings(timed: list[tuple[dict[str, float], float]], dt: float) -> dict[str
         "p10_step_ms": float(np.percentile(per_step, 10)),
         "p90_step_ms": float(np.percentile(per_step, 90)),
         "stages_ms": {name: float(v) for name, v in zip(names, medians, strict=True)},
-        "stage_share": {name: float(v / total) if total > 0 else 0.0
-                        for name, v in zip(names, medians, strict=True)},
+        "stage_share": {
+            name: float(v / total) if total > 0 else 0.0 for name, v in zip(names, medians, strict=True)
+        },
         "steps_per_second": 1e3 / med if med > 0 else float("inf"),
         "realtime_factor": dt * 1e3 / med if med > 0 else float("inf"),
     }
@@ -260,9 +292,16 @@ def _traced_peak(loop: _Loop, steps: int) -> int:
     return int(max(0, peak - base))
 
 
-def bench_many(base: Scenario, evaders: list[int], herders: list[int], steps: int,
-               warmup: int = 20, record_every: int = 1, float32: bool = False,
-               on_result: Callable[[dict[str, Any]], None] | None = None) -> dict[str, Any]:
+def bench_many(
+    base: Scenario,
+    evaders: list[int],
+    herders: list[int],
+    steps: int,
+    warmup: int = 20,
+    record_every: int = 1,
+    float32: bool = False,
+    on_result: Callable[[dict[str, Any]], None] | None = None,
+) -> dict[str, Any]:
     """:func:`bench` for every (m, n) combination; the ``physherd bench`` JSON.
 
     Parameters
@@ -300,17 +339,24 @@ def bench_many(base: Scenario, evaders: list[int], herders: list[int], steps: in
         "threads": 1,
         "record_every": record_every,
         "float32": float32,
-        "memory": {"peak_traced_bytes": "tracemalloc peak over a separate pass, above the "
-                                        "allocations live before it",
-                   "max_rss_bytes": "resource.getrusage ru_maxrss: process high-water mark"},
+        "memory": {
+            "peak_traced_bytes": "tracemalloc peak over a separate pass, above the "
+            "allocations live before it",
+            "max_rss_bytes": "resource.getrusage ru_maxrss: process high-water mark",
+        },
         "results": results,
     }
 
 
 def machine_info() -> dict[str, Any]:
     """Where the benchmark ran: CPUs, load average, Python and numpy versions."""
-    return {"cpus": os.cpu_count(), "load_before": _load(), "platform": platform.platform(),
-            "python": platform.python_version(), "numpy": np.__version__}
+    return {
+        "cpus": os.cpu_count(),
+        "load_before": _load(),
+        "platform": platform.platform(),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+    }
 
 
 def _load() -> list[float] | None:

@@ -54,13 +54,21 @@ def build_parser() -> argparse.ArgumentParser:
     """The full argument parser with every subcommand."""
     from . import __version__
 
-    parser = _Parser(prog="physherd",
-                     description="Multi-robot implicit control of massive herds.")
-    parser.add_argument("--version", action="version", version=f"physherd {__version__}",
-                        help="print the version and exit")
-    parser.add_argument("--plugin", action="append", default=[], metavar="MODULE",
-                        help="import MODULE first, e.g. one that registers a new evader model, "
-                             "controller, robot or world (repeatable; also $PHYSHERD_PLUGINS)")
+    parser = _Parser(prog="physherd", description="Multi-robot implicit control of massive herds.")
+    parser.add_argument(
+        "--version",
+        action="version",
+        version=f"physherd {__version__}",
+        help="print the version and exit",
+    )
+    parser.add_argument(
+        "--plugin",
+        action="append",
+        default=[],
+        metavar="MODULE",
+        help="import MODULE first, e.g. one that registers a new evader model, "
+        "controller, robot or world (repeatable; also $PHYSHERD_PLUGINS)",
+    )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     for name in COMMANDS:
@@ -179,8 +187,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 141
     except StdoutError as exc:  # a full disk, /dev/full
         _silence_stdout()
-        print(f"physherd {args.command}: error: cannot write to standard output: "
-              f"{exc.strerror or exc}", file=sys.stderr)
+        print(
+            f"physherd {args.command}: error: cannot write to standard output: {exc.strerror or exc}",
+            file=sys.stderr,
+        )
         return 2
     finally:
         sys.stdout = stdout

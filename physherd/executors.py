@@ -21,8 +21,8 @@ import os
 import signal
 import threading
 import time
+from collections.abc import Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-from typing import Iterator, Sequence
 
 from .errors import ConfigError
 from .sweep import RunOutcome, RunTask, discard_current_run, execute
@@ -108,9 +108,12 @@ class LocalExecutor:
         """Yield each task's outcome as it finishes."""
         if not tasks:
             return
-        pool = ProcessPoolExecutor(max_workers=min(self.jobs, len(tasks)),
-                                   mp_context=multiprocessing.get_context("spawn"),
-                                   initializer=_worker_init, initargs=(os.getpid(),))
+        pool = ProcessPoolExecutor(
+            max_workers=min(self.jobs, len(tasks)),
+            mp_context=multiprocessing.get_context("spawn"),
+            initializer=_worker_init,
+            initargs=(os.getpid(),),
+        )
         finished = False
         try:
             futures = {pool.submit(execute, t): t for t in tasks}
@@ -122,8 +125,12 @@ class LocalExecutor:
                     if exc is None:
                         yield f.result()
                     else:  # the worker process itself died (e.g. killed, out of memory)
-                        yield RunOutcome(futures[f].name, False, {},
-                                         f"worker failed: {type(exc).__name__}: {exc}")
+                        yield RunOutcome(
+                            futures[f].name,
+                            False,
+                            {},
+                            f"worker failed: {type(exc).__name__}: {exc}",
+                        )
             finished = True
         finally:
             if finished:
@@ -172,21 +179,22 @@ class DaskExecutor:
         except (OSError, TimeoutError, ValueError, TypeError) as exc:
             raise ConfigError(f"cannot reach the Dask scheduler {self.scheduler}: {exc}") from None
         try:
-            futures = client.map(execute, list(tasks), key=[f"physherd-{t.name}" for t in tasks],
-                                 pure=False)
+            futures = client.map(execute, list(tasks), key=[f"physherd-{t.name}" for t in tasks], pure=False)
             names = {f.key: t.name for f, t in zip(futures, tasks, strict=True)}
             for f in as_completed(futures):
                 try:
                     yield f.result()
                 except Exception as exc:  # the worker died or could not unpickle the task
-                    yield RunOutcome(names[f.key], False, {},
-                                     f"dask worker failed: {type(exc).__name__}: {exc}")
+                    yield RunOutcome(
+                        names[f.key], False, {}, f"dask worker failed: {type(exc).__name__}: {exc}"
+                    )
         finally:
             client.close()
 
 
-def make_executor(kind: str, jobs: int = 1, scheduler: str | None = None
-                  ) -> SerialExecutor | LocalExecutor | DaskExecutor:
+def make_executor(
+    kind: str, jobs: int = 1, scheduler: str | None = None
+) -> SerialExecutor | LocalExecutor | DaskExecutor:
     """The executor ``kind`` names (``"local"`` with ``jobs == 1`` runs in-process)."""
     if kind == "local":
         if scheduler:

@@ -42,8 +42,9 @@ __all__ = ["PAPER_LENGTH", "classify", "MetricsAccumulator", "herd_spread", "goa
 PAPER_LENGTH = 10.0
 
 
-def classify(L_mu_paper: float, L_sigma_paper: float, red_L_mu: float = 0.6,
-             yellow_L_sigma: float = 1.0) -> str | None:
+def classify(
+    L_mu_paper: float, L_sigma_paper: float, red_L_mu: float = 0.6, yellow_L_sigma: float = 1.0
+) -> str | None:
     """Definition 1's colour of a run from its metrics in paper units.
 
     Returns
@@ -107,9 +108,16 @@ class MetricsAccumulator:
         self._last_u: np.ndarray | None = None
         self._pending: np.ndarray | None = None  # command applied since the last sample
 
-    def update(self, t: float, x: np.ndarray, reference: np.ndarray,
-               evader_velocity: np.ndarray, herder_velocity: np.ndarray,
-               herders: np.ndarray | None = None, command: np.ndarray | None = None) -> None:
+    def update(
+        self,
+        t: float,
+        x: np.ndarray,
+        reference: np.ndarray,
+        evader_velocity: np.ndarray,
+        herder_velocity: np.ndarray,
+        herders: np.ndarray | None = None,
+        command: np.ndarray | None = None,
+    ) -> None:
         """Add the sample at time ``t``: positions ``x`` (m, 2), x*(t), velocities.
 
         ``herders`` (n, 2) are the herders' positions at t and ``command``
@@ -130,8 +138,7 @@ class MetricsAccumulator:
         self._last_x = x
         self._last_t = t
 
-    def _task(self, t: float, chi: float, herders: np.ndarray | None,
-              command: np.ndarray | None) -> None:
+    def _task(self, t: float, chi: float, herders: np.ndarray | None, command: np.ndarray | None) -> None:
         """The task metrics' part of :meth:`update`."""
         self._chi = chi
         if self._goal_time is None and chi >= self.spec.goal_fraction:
@@ -141,8 +148,7 @@ class MetricsAccumulator:
             self._chi_t.append(float(second))
             self._chi_series.append(chi)
         if self._pending is not None:
-            self._effort += float(np.einsum("ij,ij->", self._pending, self._pending)) * (
-                t - self._last_t)
+            self._effort += float(np.einsum("ij,ij->", self._pending, self._pending)) * (t - self._last_t)
         self._pending = None if command is None else np.array(command, dtype=float)
         if herders is not None:
             if self._last_u is not None:
@@ -184,10 +190,21 @@ class MetricsAccumulator:
             "control_effort": self._effort,
             "chi_t": self._chi_t,
             "chi": self._chi_series,
-            "units": {"L_mu": "m", "L_sigma": "m^2", "L_mu_paper": "10 m",
-                      "L_sigma_paper": "(10 m)^2", "speeds": "m/s", "window": "s"},
-            "task_units": {"goal_radius": "m", "goal_time": "s", "chi_t": "s",
-                           "path_length": "m", "control_effort": "m^2/s"},
+            "units": {
+                "L_mu": "m",
+                "L_sigma": "m^2",
+                "L_mu_paper": "10 m",
+                "L_sigma_paper": "(10 m)^2",
+                "speeds": "m/s",
+                "window": "s",
+            },
+            "task_units": {
+                "goal_radius": "m",
+                "goal_time": "s",
+                "chi_t": "s",
+                "path_length": "m",
+                "control_effort": "m^2/s",
+            },
         }
 
 

@@ -23,8 +23,14 @@ from typing import Any
 
 from .errors import ConfigError
 
-__all__ = ["MAX_DEPTH", "MAX_TEXT_BYTES", "check_depth", "loads_toml", "loads_json",
-           "read_regular_file"]
+__all__ = [
+    "MAX_DEPTH",
+    "MAX_TEXT_BYTES",
+    "check_depth",
+    "loads_toml",
+    "loads_json",
+    "read_regular_file",
+]
 
 #: Deepest nesting of tables and lists accepted from any parsed text.
 MAX_DEPTH = 32
@@ -82,6 +88,7 @@ def loads_json(text: str | bytes, source: str) -> Any:
     ConfigError
         ``"<source>: not valid JSON: ..."`` or ``"<source>: nested more than ..."``.
     """
+
     def constant(name: str) -> Any:
         raise ValueError(f"{name} is not JSON")
 
@@ -130,6 +137,5 @@ def read_regular_file(path: str | Path, what: str, limit: int = MAX_TEXT_BYTES) 
     if len(data) > limit:
         raise ConfigError(f"{what} {p} is more than the {limit} bytes accepted")
     if data.startswith(_BOM):
-        raise ConfigError(f"{p}: starts with a UTF-8 byte-order mark (BOM); "
-                          "save it as UTF-8 without BOM")
+        raise ConfigError(f"{p}: starts with a UTF-8 byte-order mark (BOM); save it as UTF-8 without BOM")
     return data

@@ -39,8 +39,9 @@ __all__ = ["ControllerPolicy", "RandomPolicy", "run_episode"]
 def _episode(env: Any) -> Any:
     episode = getattr(getattr(env, "unwrapped", env), "episode", None)
     if episode is None:
-        raise ConfigError(f"a policy needs a physherd environment (Herding-v0 or "
-                          f"parallel_env), got {type(env).__name__}")
+        raise ConfigError(
+            f"a policy needs a physherd environment (Herding-v0 or parallel_env), got {type(env).__name__}"
+        )
     return episode
 
 
@@ -134,8 +135,7 @@ class RandomPolicy:
         return np.asarray(self.space.sample())
 
 
-def run_episode(env: Any, policy: Callable[[Any], Any], seed: int | None = None
-                ) -> dict[str, Any]:
+def run_episode(env: Any, policy: Callable[[Any], Any], seed: int | None = None) -> dict[str, Any]:
     """One whole episode of Herding-v0 with ``policy``; its score.
 
     Returns

@@ -44,8 +44,9 @@ def available_memory() -> int | None:
     return None
 
 
-def run_memory(scenario: Scenario, trajectory: bool = True, record_every: int = 1,
-               float32: bool = False) -> tuple[int, int]:
+def run_memory(
+    scenario: Scenario, trajectory: bool = True, record_every: int = 1, float32: bool = False
+) -> tuple[int, int]:
     """Estimated bytes of a run: (working state, trajectory kept in memory).
 
     Parameters
@@ -67,8 +68,12 @@ def run_memory(scenario: Scenario, trajectory: bool = True, record_every: int = 
         instant (a Gaussian herd of a thousand evaders has about 20).
     """
     m, n, steps = scenario.herd.count, scenario.herders.count, scenario.steps
-    state = (_STATE_BYTES_FIXED + _STATE_BYTES_PER_EVADER * m + _STATE_BYTES_PER_HERDER * n
-             + _STATE_BYTES_PER_HERDER_PAIR * n * n)
+    state = (
+        _STATE_BYTES_FIXED
+        + _STATE_BYTES_PER_EVADER * m
+        + _STATE_BYTES_PER_HERDER * n
+        + _STATE_BYTES_PER_HERDER_PAIR * n * n
+    )
     if not trajectory:
         return state, 0
     samples = steps // record_every + 2
@@ -79,8 +84,9 @@ def run_memory(scenario: Scenario, trajectory: bool = True, record_every: int = 
     return state, _NPZ_OVERHEAD + samples * (positions + fixed + hull)
 
 
-def check_run(scenario: Scenario, trajectory: bool = True, record_every: int = 1,
-              float32: bool = False) -> None:
+def check_run(
+    scenario: Scenario, trajectory: bool = True, record_every: int = 1, float32: bool = False
+) -> None:
     """Raise :class:`ConfigError` if the run cannot be recorded or does not fit in memory.
 
     Raises
@@ -92,10 +98,16 @@ def check_run(scenario: Scenario, trajectory: bool = True, record_every: int = 1
         the available memory.
     """
     resolve_interactions(scenario.herd.interactions, scenario.herd.count)
-    if (isinstance(record_every, bool) or not isinstance(record_every, int) or record_every < 1
-            or record_every > MAX_STEPS):
-        raise ConfigError(f"record_every (--record-every) must be a whole number from 1 to "
-                          f"{MAX_STEPS:.0e}, got {record_every!r}")
+    if (
+        isinstance(record_every, bool)
+        or not isinstance(record_every, int)
+        or record_every < 1
+        or record_every > MAX_STEPS
+    ):
+        raise ConfigError(
+            f"record_every (--record-every) must be a whole number from 1 to "
+            f"{MAX_STEPS:.0e}, got {record_every!r}"
+        )
     free = available_memory()
     if free is None:
         return
@@ -103,14 +115,21 @@ def check_run(scenario: Scenario, trajectory: bool = True, record_every: int = 1
     if state + traj <= free:
         return
     gib = 2.0**30
-    what = (f"{scenario.herd.count} evaders and {scenario.herders.count} herders need about {state / gib:.3g} GiB of working memory"
-            + (f" and {traj / gib:.3g} GiB for the trajectory" if traj else ""))
+    what = (
+        f"{scenario.herd.count} evaders and {scenario.herders.count} herders need about {state / gib:.3g} GiB of working memory"
+        + (f" and {traj / gib:.3g} GiB for the trajectory" if traj else "")
+    )
     hint = "; record fewer instants (--record-every K), use --float32 or --no-trajectory" if traj else ""
     raise ConfigError(f"{what}, more than the {free / gib:.3g} GiB available{hint}")
 
 
-def check_disk(folder: str | Path, scenario: Scenario, trajectory: bool = True,
-               record_every: int = 1, float32: bool = False) -> None:
+def check_disk(
+    folder: str | Path,
+    scenario: Scenario,
+    trajectory: bool = True,
+    record_every: int = 1,
+    float32: bool = False,
+) -> None:
     """Raise :class:`ConfigError` if ``trajectory.npz`` will not fit on ``folder``'s disk.
 
     The size is the trajectory estimate of :func:`run_memory` (an
@@ -133,6 +152,8 @@ def check_disk(folder: str | Path, scenario: Scenario, trajectory: bool = True,
         return
     if need > free:
         mib = 2.0**20
-        raise ConfigError(f"{Path(folder) / 'trajectory.npz'} needs about {need / mib:.3g} MiB, only "
-                          f"{free / mib:.3g} MiB free on its disk; record fewer instants "
-                          f"(--record-every K), use --float32 or --no-trajectory")
+        raise ConfigError(
+            f"{Path(folder) / 'trajectory.npz'} needs about {need / mib:.3g} MiB, only "
+            f"{free / mib:.3g} MiB free on its disk; record fewer instants "
+            f"(--record-every K), use --float32 or --no-trajectory"
+        )

@@ -24,8 +24,14 @@ class ProgressBar:
         Force on or off; by default on when ``stream`` is a terminal.
     """
 
-    def __init__(self, total: int, label: str = "", stream: TextIO | None = None,
-                 enabled: bool | None = None, interval: float = 0.2) -> None:
+    def __init__(
+        self,
+        total: int,
+        label: str = "",
+        stream: TextIO | None = None,
+        enabled: bool | None = None,
+        interval: float = 0.2,
+    ) -> None:
         self.total = max(1, total)
         self.label = label
         self.stream = stream if stream is not None else sys.stderr

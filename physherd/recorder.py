@@ -37,9 +37,21 @@ from .observation import Command, Observation
 
 __all__ = ["Recorder", "TRAJECTORY_KEYS"]
 
-TRAJECTORY_KEYS = ("t", "evaders", "herders", "herder_velocity", "herder_heading", "reference",
-                   "reference_velocity", "controlled", "centres", "hull_offsets",
-                   "hull_vertices", "hull_labels", "evader_models")
+TRAJECTORY_KEYS = (
+    "t",
+    "evaders",
+    "herders",
+    "herder_velocity",
+    "herder_heading",
+    "reference",
+    "reference_velocity",
+    "controlled",
+    "centres",
+    "hull_offsets",
+    "hull_vertices",
+    "hull_labels",
+    "evader_models",
+)
 
 
 class Recorder:
@@ -59,9 +71,15 @@ class Recorder:
         Storage type of positions and velocities (float64 or float32).
     """
 
-    def __init__(self, steps: int, n_evaders: int, n_herders: int,
-                 evader_models: np.ndarray, record_every: int = 1,
-                 dtype: Any = np.float64) -> None:
+    def __init__(
+        self,
+        steps: int,
+        n_evaders: int,
+        n_herders: int,
+        evader_models: np.ndarray,
+        record_every: int = 1,
+        dtype: Any = np.float64,
+    ) -> None:
         self.record_every = max(1, int(record_every))
         k = steps // self.record_every + 1 + (1 if steps % self.record_every else 0)
         self.capacity = k
@@ -119,7 +137,7 @@ class Recorder:
             p = len(a.controlled)
             self._widen(max(p, len(a.centres)))
             self.controlled[k, :p] = a.controlled
-            self.centres[k, :len(a.centres)] = a.centres
+            self.centres[k, : len(a.centres)] = a.centres
             self._hull.append(a.hull.astype(np.int32))
             self._labels.append(a.labels.astype(np.int32))
         self.size = k + 1
@@ -129,8 +147,7 @@ class Recorder:
         extra = p - self.controlled.shape[1]
         if extra > 0:
             k = self.capacity
-            self.controlled = np.hstack([self.controlled,
-                                         np.full((k, extra), -1, dtype=np.int32)])
+            self.controlled = np.hstack([self.controlled, np.full((k, extra), -1, dtype=np.int32)])
             self.centres = np.hstack([self.centres, np.full((k, extra, 2), np.nan)])
 
     def arrays(self) -> dict[str, np.ndarray]:

@@ -35,10 +35,12 @@ class PaperReference:
         x0 = np.asarray(s.position, dtype=float)
         if t < s.switch_time:
             return x0.copy()
-        return x0 + np.array([
-            s.nu * (t - s.switch_time),
-            s.amplitude * (np.sin(s.omega * t) - np.sin(s.omega * s.switch_time)),
-        ])
+        return x0 + np.array(
+            [
+                s.nu * (t - s.switch_time),
+                s.amplitude * (np.sin(s.omega * t) - np.sin(s.omega * s.switch_time)),
+            ]
+        )
 
     def velocity(self, t: float) -> np.ndarray:
         """xdot*(t) [m/s], shape (2,)."""
@@ -52,4 +54,4 @@ class PaperReference:
         s = self.spec
         if t < s.switch_time:
             return np.zeros(2)
-        return np.array([0.0, -s.omega**2 * s.amplitude * np.sin(s.omega * t)])
+        return np.array([0.0, -(s.omega**2) * s.amplitude * np.sin(s.omega * t)])

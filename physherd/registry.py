@@ -40,10 +40,27 @@ from controllers.registry import Parameter, ParameterError, Registry, declared_p
 
 from .errors import ConfigError
 
-__all__ = ["Parameter", "ParameterError", "Registry", "EVADER_MODELS", "MIXES", "WORLDS", "ROBOTS", "CONTROLLERS",
-           "ASSIGNMENTS", "KMEANS", "register_evader_model", "register_world", "register_robot",
-           "register_controller", "section_parameters", "herd_models", "lookup", "load_plugins",
-           "PLUGINS_ENV"]
+__all__ = [
+    "Parameter",
+    "ParameterError",
+    "Registry",
+    "EVADER_MODELS",
+    "MIXES",
+    "WORLDS",
+    "ROBOTS",
+    "CONTROLLERS",
+    "ASSIGNMENTS",
+    "KMEANS",
+    "register_evader_model",
+    "register_world",
+    "register_robot",
+    "register_controller",
+    "section_parameters",
+    "herd_models",
+    "lookup",
+    "load_plugins",
+    "PLUGINS_ENV",
+]
 
 C = TypeVar("C", bound=type)
 
@@ -65,8 +82,11 @@ WORLDS.register("kinematic", "physherd.worlds.kinematic:KinematicWorld")
 ROBOTS: Registry[Any] = Registry("robot model")
 
 #: Which registry declares the parameters of each scenario section.
-_SECTION_REGISTRIES: dict[str, Registry[Any]] = {"herd": EVADER_MODELS, "controller": CONTROLLERS,
-                                                 "robot": ROBOTS}
+_SECTION_REGISTRIES: dict[str, Registry[Any]] = {
+    "herd": EVADER_MODELS,
+    "controller": CONTROLLERS,
+    "robot": ROBOTS,
+}
 
 #: Environment variable naming plugin modules to import (comma-separated).
 PLUGINS_ENV = "PHYSHERD_PLUGINS"
@@ -124,8 +144,10 @@ def _register(registry: Registry[Any], name: str, component: Any, section: str |
             taken = section_parameters(section)
             for key in _keys(name, component):
                 if key in taken:
-                    raise ConfigError(f"{registry.kind} {name!r}: parameter key {section}.{key} "
-                                      f"is declared by {taken[key][0]!r} already")
+                    raise ConfigError(
+                        f"{registry.kind} {name!r}: parameter key {section}.{key} "
+                        f"is declared by {taken[key][0]!r} already"
+                    )
         registry.register(name, component)
     except ParameterError as exc:
         raise ConfigError(str(exc)) from None

@@ -34,8 +34,15 @@ from .errors import ConfigError
 from .paper import TABLE2
 from .runner import METRICS_FILE, TRAJECTORY_FILE
 
-__all__ = ["run_report", "sweep_report", "write_report", "chi_series", "L_mu_series",
-           "EMBED_VIDEO_BYTES", "DEFAULT_GOAL_RADIUS"]
+__all__ = [
+    "run_report",
+    "sweep_report",
+    "write_report",
+    "chi_series",
+    "L_mu_series",
+    "EMBED_VIDEO_BYTES",
+    "DEFAULT_GOAL_RADIUS",
+]
 
 #: Videos up to this size are embedded in the page; larger ones are linked.
 EMBED_VIDEO_BYTES = 4 * 2**20
@@ -53,9 +60,12 @@ th{background:#f2f2f2}img,video{max-width:100%;border:1px solid #ddd}
 
 def _page(title: str, body: list[str]) -> str:
     e = html.escape
-    return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
-            f"<title>{e(title)}</title><style>{_STYLE}</style></head><body>\n"
-            + "\n".join(body) + "\n</body></html>\n")
+    return (
+        '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
+        f"<title>{e(title)}</title><style>{_STYLE}</style></head><body>\n"
+        + "\n".join(body)
+        + "\n</body></html>\n"
+    )
 
 
 def _png_uri(fig_or_bytes: Any) -> str:
@@ -91,8 +101,9 @@ def chi_series(evaders: np.ndarray, reference: np.ndarray, radius: float) -> np.
     return np.asarray(np.mean(d <= radius, axis=1), dtype=float)
 
 
-def L_mu_series(t: np.ndarray, evaders: np.ndarray, reference: np.ndarray,
-                window: tuple[float, float]) -> np.ndarray:
+def L_mu_series(
+    t: np.ndarray, evaders: np.ndarray, reference: np.ndarray, window: tuple[float, float]
+) -> np.ndarray:
     """L_mu over the metrics window up to each t_k [m] (NaN before the window starts)."""
     inside = (t >= window[0] - 1e-9) & (t <= window[1] + 1e-9)
     err = np.where(inside[:, None], evaders.mean(axis=1) - reference, 0.0)
@@ -121,13 +132,11 @@ def _series_figure(run: Any, metrics: dict[str, Any] | None) -> tuple[Any, float
     lmu = L_mu_series(t, ev, ref, window)
     ax[1].plot(t, lmu, color="#9a031e")
     if metrics and metrics.get("L_mu") is not None:
-        ax[1].axhline(metrics["L_mu"], ls=":", color="k", lw=1,
-                      label=f"run's L_mu = {metrics['L_mu']:.3g} m")
+        ax[1].axhline(metrics["L_mu"], ls=":", color="k", lw=1, label=f"run's L_mu = {metrics['L_mu']:.3g} m")
         ax[1].legend(fontsize=8)
     ax[1].set_title(f"L_mu(t) over the window from {window[0]:g} s (Eq. 14)", fontsize=10)
     ax[1].set_ylabel("m")
-    ax[2].semilogy(t, np.maximum(np.linalg.norm(ev.mean(axis=1) - ref, axis=1), 1e-6),
-                   color="#555")
+    ax[2].semilogy(t, np.maximum(np.linalg.norm(ev.mean(axis=1) - ref, axis=1), 1e-6), color="#555")
     ax[2].set_title("|x_c(t) - x*(t)|", fontsize=10)
     ax[2].set_ylabel("m")
     for axis in ax:
@@ -147,34 +156,55 @@ def _metrics_table(m: dict[str, Any], s: dict[str, Any]) -> list[str]:
         v = m.get(key)
         return "-" if v is None else f"{v:.4g}"
 
-    rows = [("L_mu (Eq. 14)", f"{num('L_mu')} m", num("L_mu_paper"),
-             f"{paper[0]:.3g}" if paper else "-"),
-            ("L_sigma (Eq. 14)", f"{num('L_sigma')} m²", num("L_sigma_paper"),
-             f"{paper[1]:.3g}" if paper else "-")]
-    out = ["<table><tr><th>metric</th><th>this run (SI)</th><th>this run (paper's units: "
-           "10 m, (10 m)²)</th><th>paper, Table 2, same herd</th></tr>"]
+    rows = [
+        (
+            "L_mu (Eq. 14)",
+            f"{num('L_mu')} m",
+            num("L_mu_paper"),
+            f"{paper[0]:.3g}" if paper else "-",
+        ),
+        (
+            "L_sigma (Eq. 14)",
+            f"{num('L_sigma')} m²",
+            num("L_sigma_paper"),
+            f"{paper[1]:.3g}" if paper else "-",
+        ),
+    ]
+    out = [
+        "<table><tr><th>metric</th><th>this run (SI)</th><th>this run (paper's units: "
+        "10 m, (10 m)²)</th><th>paper, Table 2, same herd</th></tr>"
+    ]
     out += [f"<tr><td>{a}</td><td>{b}</td><td>{c}</td><td>{d}</td></tr>" for a, b, c, d in rows]
     pcls = paper[2] if paper else ""
-    out.append(f'<tr><td>class (Definition 1)</td><td class="{cls}" colspan="2">{cls}</td>'
-               f'<td class="{e(pcls)}">{e(pcls) or "-"}</td></tr></table>')
-    extra = [f"escaped at the end: {m.get('escaped')} (farther than {m.get('escape_radius')} m "
-             f"from the centroid)", f"window: {m.get('window')} s",
-             f"max speeds: herders {num('max_herder_speed')} m/s, evaders "
-             f"{num('max_evader_speed')} m/s", f"steps: {m.get('steps')}, complete: "
-             f"{m.get('complete')}, wall time {num('wall_seconds')} s"]
+    out.append(
+        f'<tr><td>class (Definition 1)</td><td class="{cls}" colspan="2">{cls}</td>'
+        f'<td class="{e(pcls)}">{e(pcls) or "-"}</td></tr></table>'
+    )
+    extra = [
+        f"escaped at the end: {m.get('escaped')} (farther than {m.get('escape_radius')} m from the centroid)",
+        f"window: {m.get('window')} s",
+        f"max speeds: herders {num('max_herder_speed')} m/s, evaders {num('max_evader_speed')} m/s",
+        f"steps: {m.get('steps')}, complete: {m.get('complete')}, wall time {num('wall_seconds')} s",
+    ]
     out.append("<ul>" + "".join(f"<li>{e(x)}</li>" for x in extra) + "</ul>")
     if paper:
-        out.append('<p class="note">The paper\'s values are for its kinematic world; '
-                   f"this run is on the {e(str(s['backend']))} world.</p>")
+        out.append(
+            '<p class="note">The paper\'s values are for its kinematic world; '
+            f"this run is on the {e(str(s['backend']))} world.</p>"
+        )
     return out
 
 
 def _scenario_table(s: dict[str, Any]) -> list[str]:
     e = html.escape
-    rows = "".join(f"<tr><td><code>{e(k)}</code></td><td>{e(json.dumps(v))}</td></tr>"
-                   for k, v in sorted(_flatten(s).items()))
-    return [f"<details><summary>all {len(_flatten(s))} parameters</summary><table><tr>"
-            f"<th>key</th><th>value</th></tr>{rows}</table></details>"]
+    rows = "".join(
+        f"<tr><td><code>{e(k)}</code></td><td>{e(json.dumps(v))}</td></tr>"
+        for k, v in sorted(_flatten(s).items())
+    )
+    return [
+        f"<details><summary>all {len(_flatten(s))} parameters</summary><table><tr>"
+        f"<th>key</th><th>value</th></tr>{rows}</table></details>"
+    ]
 
 
 def _video_html(video: Path, page: Path) -> list[str]:
@@ -184,9 +214,10 @@ def _video_html(video: Path, page: Path) -> list[str]:
     else:
         src = html.escape(os.path.relpath(video.resolve(), page.resolve().parent))
         how = f"linked: {src}"
-    return [f'<video controls muted preload="metadata" width="960" src="{src}"></video>',
-            f'<p class="note">{html.escape(video.name)} ({video.stat().st_size / 2**20:.1f} MiB, '
-            f"{how})</p>"]
+    return [
+        f'<video controls muted preload="metadata" width="960" src="{src}"></video>',
+        f'<p class="note">{html.escape(video.name)} ({video.stat().st_size / 2**20:.1f} MiB, {how})</p>',
+    ]
 
 
 def _figures_html(run: Any) -> list[str]:
@@ -199,10 +230,14 @@ def _figures_html(run: Any) -> list[str]:
         traj, asg = Path(tmp) / "t.png", Path(tmp) / "a.png"
         trajectory_figure(run, traj)
         assignment_figure(run, asg, 0.0)
-        for path, alt, width in ((traj, "trajectories", 1500),
-                                 (asg, "dynamic assignment at t = 0 s", 820)):
-            out.append(f'<p><img alt="{alt}" style="width:100%;max-width:{width}px" '
-                       f'src="{_png_uri(path.read_bytes())}"></p>')
+        for path, alt, width in (
+            (traj, "trajectories", 1500),
+            (asg, "dynamic assignment at t = 0 s", 820),
+        ):
+            out.append(
+                f'<p><img alt="{alt}" style="width:100%;max-width:{width}px" '
+                f'src="{_png_uri(path.read_bytes())}"></p>'
+            )
     return out
 
 
@@ -238,20 +273,29 @@ def run_report(folder: str | Path, page: str | Path, video: str | Path | None = 
     e = html.escape
     controller, robot, world = describe_run(scenario)
     herd = s["herd"]
-    body = [f"<h1>physherd run: {e(root.resolve().name)}</h1>",
-            f"<p>{herd['count']} {e(herd['model'])} evaders, {s['herders']['count']} herders "
-            f"({e(robot)} robots), controller {e(controller)}, {e(world)} world, seed "
-            f"{s['seed']}, {s['duration']:g} s simulated at T = {1000 * s['dt']:g} ms.</p>",
-            "<h2>Metrics</h2>", *_metrics_table(metrics, s)]
+    body = [
+        f"<h1>physherd run: {e(root.resolve().name)}</h1>",
+        f"<p>{herd['count']} {e(herd['model'])} evaders, {s['herders']['count']} herders "
+        f"({e(robot)} robots), controller {e(controller)}, {e(world)} world, seed "
+        f"{s['seed']}, {s['duration']:g} s simulated at T = {1000 * s['dt']:g} ms.</p>",
+        "<h2>Metrics</h2>",
+        *_metrics_table(metrics, s),
+    ]
     if (root / TRAJECTORY_FILE).is_file():
         run = load_run(root)
         fig, _ = _series_figure(run, metrics)
-        body += ["<h2>Over time</h2>", f'<p><img alt="chi and L_mu over time" '
-                 f'src="{_png_uri(fig)}"></p>', '<p class="note">From the recorded instants; '
-                 "the window of Eq. 14 is shaded.</p>", "<h2>Figures</h2>", *_figures_html(run)]
+        body += [
+            "<h2>Over time</h2>",
+            f'<p><img alt="chi and L_mu over time" src="{_png_uri(fig)}"></p>',
+            '<p class="note">From the recorded instants; the window of Eq. 14 is shaded.</p>',
+            "<h2>Figures</h2>",
+            *_figures_html(run),
+        ]
     else:
-        body.append(f'<p class="note">No {TRAJECTORY_FILE} in this folder (a --no-trajectory '
-                    "run): no figures or plots over time.</p>")
+        body.append(
+            f'<p class="note">No {TRAJECTORY_FILE} in this folder (a --no-trajectory '
+            "run): no figures or plots over time.</p>"
+        )
     videos = [Path(video)] if video else sorted(root.glob("*.mp4"))
     if videos:
         body += ["<h2>Video</h2>", *_video_html(videos[0], Path(page))]
@@ -273,8 +317,7 @@ def _sweep_cell(cell: Any, links: list[str]) -> str:
     paper = ""
     if cell.paper is not None:
         paper = f'<br><small class="{cell.paper[2]}">paper {e(paper_text(cell))}</small>'
-    return (f'<td class="cell {cell.colour}">{e(value_text(cell))}{paper}<br>'
-            + " ".join(links) + "</td>")
+    return f'<td class="cell {cell.colour}">{e(value_text(cell))}{paper}<br>' + " ".join(links) + "</td>"
 
 
 def sweep_report(folder: str | Path, page: str | Path) -> str:
@@ -292,22 +335,32 @@ def sweep_report(folder: str | Path, page: str | Path) -> str:
     links: dict[tuple[str, tuple[str, int, int]], list[str]] = {}
     for path, data in sorted(files, key=lambda f: int(f[1]["scenario"]["seed"])):
         links.setdefault(cell_key(data), []).append(
-            _run_link(path, Path(page), int(data["scenario"]["seed"])))
+            _run_link(path, Path(page), int(data["scenario"]["seed"]))
+        )
     root = Path(folder)
-    body = [f"<h1>physherd sweep: {e(root.resolve().name)}</h1>",
-            f"<p>{len(files)} complete runs. Cells: L_mu | L_sigma in the paper's units "
-            "(10 m, (10 m)²; mean ± sample standard deviation over seeds), coloured by "
-            "Definition 1; the paper's Table 2 value below, in its colour.</p>"]
+    body = [
+        f"<h1>physherd sweep: {e(root.resolve().name)}</h1>",
+        f"<p>{len(files)} complete runs. Cells: L_mu | L_sigma in the paper's units "
+        "(10 m, (10 m)²; mean ± sample standard deviation over seeds), coloured by "
+        "Definition 1; the paper's Table 2 value below, in its colour.</p>",
+    ]
     for g in groups:
         body.append(f"<h2>{e(g.label)}</h2>")
         for model in g.models():
             keys = [k for k in g.cells if k[0] == model]
             ms, ns = sorted({k[1] for k in keys}), sorted({k[2] for k in keys})
-            rows = [f"<h3>{e(model.capitalize())}</h3><table><tr><th>m \\ n</th>"
-                    + "".join(f"<th>{n}</th>" for n in ns) + "</tr>"]
+            rows = [
+                f"<h3>{e(model.capitalize())}</h3><table><tr><th>m \\ n</th>"
+                + "".join(f"<th>{n}</th>" for n in ns)
+                + "</tr>"
+            ]
             for m in ms:
-                cells = [_sweep_cell(g.cells[(model, m, n)], links.get((g.label, (model, m, n)), []))
-                         if (model, m, n) in g.cells else "<td></td>" for n in ns]
+                cells = [
+                    _sweep_cell(g.cells[(model, m, n)], links.get((g.label, (model, m, n)), []))
+                    if (model, m, n) in g.cells
+                    else "<td></td>"
+                    for n in ns
+                ]
                 rows.append(f"<tr><th>{m}</th>{''.join(cells)}</tr>")
             body.append("".join(rows) + "</table>")
         a, b = g.agreement()
@@ -315,8 +368,7 @@ def sweep_report(folder: str | Path, page: str | Path) -> str:
     return _page(f"physherd sweep {root.resolve().name}", body)
 
 
-def write_report(folder: str | Path, out: str | Path | None = None,
-                 video: str | Path | None = None) -> Path:
+def write_report(folder: str | Path, out: str | Path | None = None, video: str | Path | None = None) -> Path:
     """Write the report of a run folder or a sweep folder; returns the page's path.
 
     A folder with its own ``metrics.json`` is a run; one with runs in its
@@ -337,6 +389,7 @@ def write_report(folder: str | Path, out: str | Path | None = None,
         if video:
             raise ConfigError("--video is for a run's report, not a sweep's")
         text = sweep_report(root, page)
+
     def write(fh: Any) -> None:
         fh.write(text.encode("utf-8"))
 

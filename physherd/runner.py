@@ -9,9 +9,10 @@ flagged ``"complete": false`` with a ``stop_reason``.
 from __future__ import annotations
 
 import signal
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, Callable, Iterator
+from typing import Any
 
 import numpy as np
 
@@ -24,8 +25,14 @@ from .scenario import Scenario
 from .simulation import RunResult, Simulation
 from .streaming import StreamingRecorder
 
-__all__ = ["run_to_folder", "remove_leftovers", "stop_on_signals", "received_signal",
-           "METRICS_FILE", "TRAJECTORY_FILE"]
+__all__ = [
+    "run_to_folder",
+    "remove_leftovers",
+    "stop_on_signals",
+    "received_signal",
+    "METRICS_FILE",
+    "TRAJECTORY_FILE",
+]
 
 METRICS_FILE = "metrics.json"
 TRAJECTORY_FILE = "trajectory.npz"
@@ -65,25 +72,28 @@ def received_signal(should_stop: Callable[[], str | bool]) -> int | None:
     return int(signal.Signals[name]) if isinstance(name, str) else None
 
 
-def run_to_folder(scenario: Scenario, out: str | Path, *, trajectory: bool = True,
-                  record_every: int = 1, float32: bool = False, stream: bool = False,
-                  on_step: Callable[[int, Observation, Command], None] | None = None,
-                  should_stop: Callable[[], bool | str] | None = None,
-                  extra_metrics: dict[str, Any] | None = None) -> RunResult:
+def run_to_folder(
+    scenario: Scenario,
+    out: str | Path,
+    *,
+    trajectory: bool = True,
+    record_every: int = 1,
+    float32: bool = False,
+    stream: bool = False,
+    on_step: Callable[[int, Observation, Command], None] | None = None,
+    should_stop: Callable[[], bool | str] | None = None,
+    extra_metrics: dict[str, Any] | None = None,
+) -> RunResult:
     """Simulate ``scenario`` and write its results into the folder ``out``.
 
     Parameters
     ----------
-    scenario : Scenario
-        The run.
-    out : path
-        Results folder (created if missing).
+    scenario, out : Scenario, path
+        The run, and its results folder (created if missing).
     trajectory : bool
         Also write ``trajectory.npz``.
-    record_every : int
-        Keep every k-th control instant in the trajectory.
-    float32 : bool
-        Store positions and velocities as float32.
+    record_every, float32 : int, bool
+        Keep every k-th control instant in the trajectory, as float32.
     stream : bool
         Append the evader positions to a spool file as they are recorded
         (:class:`~physherd.streaming.StreamingRecorder`), so memory does not
@@ -93,9 +103,7 @@ def run_to_folder(scenario: Scenario, out: str | Path, *, trajectory: bool = Tru
     extra_metrics : dict, optional
         Added to ``metrics.json``.
 
-    Returns
-    -------
-    RunResult
+    Returns the :class:`RunResult`.
 
     Raises
     ------
@@ -109,8 +117,7 @@ def run_to_folder(scenario: Scenario, out: str | Path, *, trajectory: bool = Tru
         trajectory that fails still lets ``metrics.json`` be written (with
         ``trajectory_error``) before the error is raised.
     """
-    # a streamed trajectory is on disk, not in memory
-    check_run(scenario, trajectory and not stream, record_every, float32)
+    check_run(scenario, trajectory and not stream, record_every, float32)  # streamed: on disk
     folder = ensure_dir(out)
     check_disk(folder, scenario, trajectory, record_every, float32)
     remove_leftovers(folder, trajectory)
@@ -134,8 +141,9 @@ def remove_leftovers(folder: Path, trajectory: bool) -> list[str]:
     without a trajectory, an earlier run's ``trajectory.npz`` (it would sit
     beside the new ``metrics.json`` of another run).  Returns the names removed.
     """
-    names = [p for pattern in (f".{METRICS_FILE}.*.tmp", f".{TRAJECTORY_FILE}.*.tmp")
-             for p in folder.glob(pattern)]
+    names = [
+        p for pattern in (f".{METRICS_FILE}.*.tmp", f".{TRAJECTORY_FILE}.*.tmp") for p in folder.glob(pattern)
+    ]
     if not trajectory and (folder / TRAJECTORY_FILE).is_file():
         names.append(folder / TRAJECTORY_FILE)
     for p in names:
@@ -148,20 +156,33 @@ def remove_leftovers(folder: Path, trajectory: bool) -> list[str]:
     return [p.name for p in names]
 
 
-def _recorder(scenario: Scenario, folder: Path, trajectory: bool, record_every: int,
-              float32: bool, stream: bool) -> Recorder | None:
+def _recorder(
+    scenario: Scenario,
+    folder: Path,
+    trajectory: bool,
+    record_every: int,
+    float32: bool,
+    stream: bool,
+) -> Recorder | None:
     """The run's recorder: None without a trajectory, streaming to ``folder`` with ``stream``."""
     if not trajectory:
         return None
-    shape = (scenario.steps, scenario.herd.count, scenario.herders.count,
-             np.zeros(scenario.herd.count), record_every, np.float32 if float32 else np.float64)
+    shape = (
+        scenario.steps,
+        scenario.herd.count,
+        scenario.herders.count,
+        np.zeros(scenario.herd.count),
+        record_every,
+        np.float32 if float32 else np.float64,
+    )
     if stream:
         return StreamingRecorder(folder / TRAJECTORY_FILE, *shape)
     return Recorder(*shape)
 
 
-def _save_trajectory(recorder: Recorder | None, sim: Simulation, scenario: Scenario,
-                     folder: Path, complete: bool) -> str | None:
+def _save_trajectory(
+    recorder: Recorder | None, sim: Simulation, scenario: Scenario, folder: Path, complete: bool
+) -> str | None:
     """Write ``trajectory.npz``; the one-line reason if it cannot be written, else None.
 
     A trajectory that cannot be written still lets the metrics be saved; an
@@ -181,8 +202,13 @@ def _save_trajectory(recorder: Recorder | None, sim: Simulation, scenario: Scena
     return None
 
 
-def _save_metrics(result: RunResult, scenario: Scenario, folder: Path,
-                  extra_metrics: dict[str, Any] | None, failed: str | None) -> None:
+def _save_metrics(
+    result: RunResult,
+    scenario: Scenario,
+    folder: Path,
+    extra_metrics: dict[str, Any] | None,
+    failed: str | None,
+) -> None:
     """Write ``metrics.json`` (with ``trajectory_error`` if the trajectory failed)."""
     metrics = dict(result.metrics)
     metrics["scenario"] = scenario.to_dict()

@@ -17,9 +17,8 @@ def limit_threads(n: int = 1) -> None:
     global _LIMITED
     if _LIMITED == n:
         return
-    from threadpoolctl import threadpool_limits
-
     import sklearn.cluster  # noqa: F401  (loads its OpenMP runtime, so it is limited too)
+    from threadpoolctl import threadpool_limits
 
     threadpool_limits(limits=n)
     _LIMITED = n

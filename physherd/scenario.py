@@ -30,7 +30,15 @@ from . import robots as _robots  # noqa: F401  (registers the built-in robot mod
 from .errors import ConfigError
 from .evaders.interaction import INTERACTION_BACKENDS
 from .parsing import loads_toml, read_regular_file
-from .registry import CONTROLLERS, EVADER_MODELS, ROBOTS, WORLDS, Parameter, herd_models, section_parameters
+from .registry import (
+    CONTROLLERS,
+    EVADER_MODELS,
+    ROBOTS,
+    WORLDS,
+    Parameter,
+    herd_models,
+    section_parameters,
+)
 
 __all__ = [
     "INTERACTION_BACKENDS",
@@ -73,8 +81,7 @@ def _finite(name: str, value: Any, *, positive: bool = False, nonneg: bool = Fal
     try:
         v = float(value)
     except OverflowError:  # an integer beyond the float range, e.g. 10**400
-        raise ConfigError(f"{name} must be a finite number (|x| < 1.8e308), "
-                          f"got {_kind(value)}") from None
+        raise ConfigError(f"{name} must be a finite number (|x| < 1.8e308), got {_kind(value)}") from None
     if not math.isfinite(v):
         raise ConfigError(f"{name} must be finite, got {_kind(value)}")
     if positive and v <= 0:
@@ -129,7 +136,7 @@ def _check_parameter(key: str, p: Parameter, value: Any) -> Any:
             raise ConfigError(f"{key} must be a string, got {_kind(value)}")
         return value
     if p.kind is int:
-        v: float = _integer(key, value, minimum=int(p.minimum) if p.minimum is not None else -2**63)
+        v: float = _integer(key, value, minimum=int(p.minimum) if p.minimum is not None else -(2**63))
     else:
         v = _finite(key, value, positive=p.positive, nonneg=p.minimum == 0.0)
         if p.minimum is not None and v < p.minimum:
@@ -162,7 +169,7 @@ class _Section:
         raise AttributeError(f"{type(self).__name__} has no parameter {name!r}")
 
     def _validate_options(self) -> dict[str, Any]:
-        given = dict(getattr(self, "options"))
+        given = dict(self.options)
         out: dict[str, Any] = {}
         for key, (_, p) in section_parameters(self._section).items():
             value = given.pop(key, p.default)
@@ -239,8 +246,11 @@ class HerdSpec(_Section):
 
     def __post_init__(self) -> None:
         _set(self, "model", _choice("herd.model", self.model, herd_models()))
-        _set(self, "interactions", _choice("herd.interactions", self.interactions,
-                                           INTERACTION_BACKENDS))
+        _set(
+            self,
+            "interactions",
+            _choice("herd.interactions", self.interactions, INTERACTION_BACKENDS),
+        )
         _set(self, "count", _integer("herd.count", self.count, minimum=1))
         _set(self, "mean", _point("herd.mean", self.mean))
         _set(self, "std", _finite("herd.std", self.std, nonneg=True))
@@ -257,8 +267,7 @@ class HerdSpec(_Section):
         options = self._validate_options()
         for name, model in EVADER_MODELS.loaded():
             prefix = getattr(model, "prefix", f"{name}_")
-            model.check({q.name: options[f"{prefix}{q.name}"] for q in model.parameters},
-                        self.min_distance)
+            model.check({q.name: options[f"{prefix}{q.name}"] for q in model.parameters}, self.min_distance)
 
 
 @dataclass(frozen=True)
@@ -395,9 +404,17 @@ class MetricsSpec:
         if not 0.0 <= w[0] < w[1] <= 1.0:
             raise ConfigError(f"metrics.window must satisfy 0 <= start < end <= 1, got {list(w)!r}")
         _set(self, "window", w)
-        _set(self, "escape_radius", _finite("metrics.escape_radius", self.escape_radius, positive=True))
+        _set(
+            self,
+            "escape_radius",
+            _finite("metrics.escape_radius", self.escape_radius, positive=True),
+        )
         _set(self, "red_L_mu", _finite("metrics.red_L_mu", self.red_L_mu, positive=True))
-        _set(self, "yellow_L_sigma", _finite("metrics.yellow_L_sigma", self.yellow_L_sigma, positive=True))
+        _set(
+            self,
+            "yellow_L_sigma",
+            _finite("metrics.yellow_L_sigma", self.yellow_L_sigma, positive=True),
+        )
         _set(self, "goal_radius", _finite("metrics.goal_radius", self.goal_radius, positive=True))
         q = _finite("metrics.goal_fraction", self.goal_fraction, positive=True)
         if q > 1.0:
@@ -526,8 +543,16 @@ class PhysicsSpec:
     wall_friction: float = 0.5
 
     def __post_init__(self) -> None:
-        for name in ("evader_radius", "herder_radius", "evader_friction", "evader_elasticity",
-                     "response_time", "herder_response_time", "slop", "wall_friction"):
+        for name in (
+            "evader_radius",
+            "herder_radius",
+            "evader_friction",
+            "evader_elasticity",
+            "response_time",
+            "herder_response_time",
+            "slop",
+            "wall_friction",
+        ):
             _set(self, name, _finite(f"physics.{name}", getattr(self, name), nonneg=True))
         for name in ("evader_mass", "herder_mass", "wall_thickness"):
             _set(self, name, _finite(f"physics.{name}", getattr(self, name), positive=True))
@@ -535,11 +560,15 @@ class PhysicsSpec:
             raise ConfigError(f"physics.evader_elasticity must be in [0, 1], got {self.evader_elasticity!r}")
         _set(self, "model_rate", _choice("physics.model_rate", self.model_rate, MODEL_RATES))
         _set(self, "herder_mode", _choice("physics.herder_mode", self.herder_mode, HERDER_MODES))
-        _set(self, "substeps", _integer("physics.substeps", self.substeps, minimum=1,
-                                                maximum=MAX_SUBSTEPS))
+        _set(
+            self,
+            "substeps",
+            _integer("physics.substeps", self.substeps, minimum=1, maximum=MAX_SUBSTEPS),
+        )
         if isinstance(self.walls, (str, bytes)) or not hasattr(self.walls, "__len__"):
-            raise ConfigError(f"physics.walls must be a list of segments [[x0, y0], [x1, y1]], "
-                              f"got {self.walls!r}")
+            raise ConfigError(
+                f"physics.walls must be a list of segments [[x0, y0], [x1, y1]], got {self.walls!r}"
+            )
         walls = []
         for i, seg in enumerate(self.walls):
             pts = _polyline(f"physics.walls[{i}]", seg, minimum=2)
@@ -611,13 +640,17 @@ class Scenario:
         if not math.isfinite(periods) or periods > MAX_STEPS:
             raise ConfigError(f"duration / dt = {periods:.3g} control periods; at most {MAX_STEPS:.0e}")
         if abs(periods - round(periods)) > 1e-6 * periods:
-            raise ConfigError(f"duration ({self.duration} s) must be a whole number of control "
-                              f"periods dt ({self.dt} s); got {periods:.6g}")
+            raise ConfigError(
+                f"duration ({self.duration} s) must be a whole number of control "
+                f"periods dt ({self.dt} s); got {periods:.6g}"
+            )
         _set(self, "backend", _choice("backend", self.backend, WORLDS.names()))
         for name, cls in _SECTIONS.items():
             if not isinstance(getattr(self, name), cls):
-                raise ConfigError(f"{name} must be a {cls.__name__}, got {type(getattr(self, name)).__name__}"
-                                  f" (Scenario.from_dict builds one from nested tables)")
+                raise ConfigError(
+                    f"{name} must be a {cls.__name__}, got {type(getattr(self, name)).__name__}"
+                    f" (Scenario.from_dict builds one from nested tables)"
+                )
 
     @property
     def steps(self) -> int:
@@ -641,7 +674,7 @@ class Scenario:
         return out
 
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any], *, source: str = "scenario") -> "Scenario":
+    def from_dict(cls, data: Mapping[str, Any], *, source: str = "scenario") -> Scenario:
         """Build a scenario from a nested mapping, rejecting unknown keys.
 
         Raises
@@ -666,8 +699,7 @@ class Scenario:
                 names = _section_keys(key)
                 for sub in value:
                     if not isinstance(sub, str):
-                        raise ConfigError(f"{source}: keys of [{key}] must be strings, "
-                                          f"got {_REPR.repr(sub)}")
+                        raise ConfigError(f"{source}: keys of [{key}] must be strings, got {_REPR.repr(sub)}")
                     if sub not in names:
                         _unknown(source, f"{key}.{sub}", _all_keys())
                 kwargs[key] = spec(**{k: _tuple(v) for k, v in value.items()})
@@ -675,7 +707,7 @@ class Scenario:
                 kwargs[key] = value
         return cls(**kwargs)
 
-    def replace(self, overrides: Mapping[str, Any]) -> "Scenario":
+    def replace(self, overrides: Mapping[str, Any]) -> Scenario:
         """A copy with dotted-key overrides, e.g. ``{"herd.count": 300, "seed": 2}``.
 
         Raises
@@ -685,17 +717,17 @@ class Scenario:
             key (naming the closest valid one) or gives an invalid value.
         """
         if not isinstance(overrides, Mapping):
-            raise ConfigError(f"overrides must be a mapping of dotted keys to values, "
-                              f"got {_kind(overrides)}")
+            raise ConfigError(f"overrides must be a mapping of dotted keys to values, got {_kind(overrides)}")
         data = self.to_dict()
         for key, value in overrides.items():
             if not isinstance(key, str):
-                raise ConfigError(f"override: keys must be strings like 'herd.count', "
-                                  f"got {_REPR.repr(key)}")
+                raise ConfigError(f"override: keys must be strings like 'herd.count', got {_REPR.repr(key)}")
             section, _, sub = key.partition(".")
             if not sub and key in _SECTIONS:
-                raise ConfigError(f"override: {key!r} is a section; set one of its keys, "
-                                  f"e.g. '{key}.{fields(_SECTIONS[key])[0].name}'")
+                raise ConfigError(
+                    f"override: {key!r} is a section; set one of its keys, "
+                    f"e.g. '{key}.{fields(_SECTIONS[key])[0].name}'"
+                )
             if sub:
                 if section not in _SECTIONS or not isinstance(data.get(section), dict):
                     _unknown("override", key, _all_keys())
@@ -762,8 +794,10 @@ def _all_keys() -> list[str]:
 def _unknown(source: str, key: str, valid: list[str]) -> None:
     if key in valid and "." in key:  # a quoted dotted key: "herd.count" = 3
         head, _, leaf = key.partition(".")
-        raise ConfigError(f"{source}: key {key!r} is quoted, so its dot does not make a "
-                          f"section; write {key} = ... without quotes, or {leaf} = ... in [{head}]")
+        raise ConfigError(
+            f"{source}: key {key!r} is quoted, so its dot does not make a "
+            f"section; write {key} = ... without quotes, or {leaf} = ... in [{head}]"
+        )
     last = key.rpartition(".")[2]
     if "." not in key:  # a misspelt section name is closest to the section
         section = difflib.get_close_matches(key, list(_SECTIONS), n=1, cutoff=0.6)

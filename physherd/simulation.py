@@ -37,16 +37,24 @@ from .scenario import Scenario
 from .watchdog import Watchdog
 from .worlds import World, make_world
 
-__all__ = ["Simulation", "RunResult", "Observer", "initial_positions", "initial_state",
-           "model_period", "make_controller", "recording_observer", "run_scenario"]
+__all__ = [
+    "Simulation",
+    "RunResult",
+    "Observer",
+    "initial_positions",
+    "initial_state",
+    "model_period",
+    "make_controller",
+    "recording_observer",
+    "run_scenario",
+]
 
 #: Called at every scored instant k as ``observer(sim, k, observation, command)``
 #: (the recorder, progress bars, live rendering).
 Observer = Callable[["Simulation", int, Observation, Command], None]
 
 
-def initial_positions(scenario: Scenario, rng: np.random.Generator
-                      ) -> tuple[np.ndarray, np.ndarray]:
+def initial_positions(scenario: Scenario, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
     """The paper's initial state: evaders ~ N(mean, std^2 I), herders evenly on a circle.
 
     Draws the evader positions from ``rng`` (the first draw of a run).
@@ -63,8 +71,7 @@ def initial_positions(scenario: Scenario, rng: np.random.Generator
     return evaders, herders
 
 
-def initial_state(scenario: Scenario, rng: np.random.Generator
-                  ) -> tuple[np.ndarray, np.ndarray, Herd]:
+def initial_state(scenario: Scenario, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, Herd]:
     """Every initial draw of a run, in its fixed order: positions, then the herd.
 
     The single source of a run's draw order: :meth:`Simulation.reset` uses it,
@@ -195,11 +202,13 @@ class Simulation:
         What stopped the run early, and why (see :class:`RunResult`).
     """
 
-    def __init__(self, scenario: Scenario, world: World | None = None,
-                 controller: Controller | None = None) -> None:
+    def __init__(
+        self, scenario: Scenario, world: World | None = None, controller: Controller | None = None
+    ) -> None:
         if not isinstance(scenario, Scenario):
-            raise ConfigError(f"Simulation needs a Scenario (see physherd.load_scenario), "
-                              f"got {type(scenario).__name__}")
+            raise ConfigError(
+                f"Simulation needs a Scenario (see physherd.load_scenario), got {type(scenario).__name__}"
+            )
         self.scenario = scenario
         if controller is None:
             controller = make_controller(scenario)
@@ -230,8 +239,7 @@ class Simulation:
         self._start = time.perf_counter()
         self.observation = self._observe()
         obs = self.observation
-        if not self.watchdog.check(obs.t, evader_positions=obs.evaders,
-                                   herder_positions=obs.herders):
+        if not self.watchdog.check(obs.t, evader_positions=obs.evaders, herder_positions=obs.herders):
             self._halt(self.watchdog.reason)
         return self.observation
 
@@ -240,17 +248,23 @@ class Simulation:
         """Simulated time [s] (``step_count * dt``, not accumulated)."""
         return self.step_count * self.scenario.dt
 
-    def _observe(self, state: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
-                 ) -> Observation:
+    def _observe(self, state: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> Observation:
         """The observation now; ``state`` = (evaders, herders, headings) already read."""
         t = self.time
-        ev, hd, heading = state if state is not None else (
-            self.world.evaders, self.world.herders, self.world.herder_heading)
-        return Observation(t=t, evaders=ev, herders=hd,
-                           reference=self.reference.position(t),
-                           reference_velocity=self.reference.velocity(t),
-                           reference_acceleration=self.reference.acceleration(t),
-                           herder_heading=heading)
+        ev, hd, heading = (
+            state
+            if state is not None
+            else (self.world.evaders, self.world.herders, self.world.herder_heading)
+        )
+        return Observation(
+            t=t,
+            evaders=ev,
+            herders=hd,
+            reference=self.reference.position(t),
+            reference_velocity=self.reference.velocity(t),
+            reference_acceleration=self.reference.acceleration(t),
+            herder_heading=heading,
+        )
 
     def act(self) -> Command:
         """The controller's command for the current observation (does not advance the world)."""
@@ -322,9 +336,14 @@ class Simulation:
             else:
                 vu, vx = world.herder_velocity, world.evader_velocity
                 state = (world.evaders, world.herders, world.herder_heading)
-                if dog.check((self.step_count + 1) * self.scenario.dt, evader_velocity=vx, herder_velocity=vu,
-                             herder_heading=state[2], evader_positions=state[0],
-                             herder_positions=state[1]):
+                if dog.check(
+                    (self.step_count + 1) * self.scenario.dt,
+                    evader_velocity=vx,
+                    herder_velocity=vu,
+                    herder_heading=state[2],
+                    evader_positions=state[0],
+                    herder_positions=state[1],
+                ):
                     self.applied_herder_velocity, self.evader_velocity = vu, vx
         self.clock.mark("world")
         if dog.reason is not None:
@@ -338,9 +357,15 @@ class Simulation:
         that follows (the control effort counts only those).
         """
         obs = self.observation
-        self.metrics_accumulator.update(obs.t, obs.evaders, obs.reference, self.evader_velocity,
-                                        self.applied_herder_velocity, obs.herders,
-                                        cmd.velocity if applied else None)
+        self.metrics_accumulator.update(
+            obs.t,
+            obs.evaders,
+            obs.reference,
+            self.evader_velocity,
+            self.applied_herder_velocity,
+            obs.herders,
+            cmd.velocity if applied else None,
+        )
         self._kept = obs.t
         self.clock.mark("metrics")
         for observer in self.observers:
@@ -354,9 +379,12 @@ class Simulation:
             self._score(cmd)
             self.done = True
 
-    def run(self, recorder: Recorder | None = None,
-            on_step: Callable[[int, Observation, Command], None] | None = None,
-            should_stop: Callable[[], bool | str] | None = None) -> RunResult:
+    def run(
+        self,
+        recorder: Recorder | None = None,
+        on_step: Callable[[int, Observation, Command], None] | None = None,
+        should_stop: Callable[[], bool | str] | None = None,
+    ) -> RunResult:
         """Run the whole scenario from :meth:`reset`: :meth:`step` until :attr:`done`.
 
         A :class:`~physherd.watchdog.Watchdog` checks the commanded herder
@@ -403,15 +431,17 @@ class Simulation:
         s = self.scenario
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
             metrics = self.metrics_accumulator.result()
-        metrics.update({
-            "steps": self.step_count,
-            "complete": self.done and self.stopped_by is None,
-            "wall_seconds": time.perf_counter() - self._start,
-            "backend": s.backend,
-            "interactions": self.herd.interactions,
-            "controller": s.controller.kind,
-            **self.world.stats(),
-        })
+        metrics.update(
+            {
+                "steps": self.step_count,
+                "complete": self.done and self.stopped_by is None,
+                "wall_seconds": time.perf_counter() - self._start,
+                "backend": s.backend,
+                "interactions": self.herd.interactions,
+                "controller": s.controller.kind,
+                **self.world.stats(),
+            }
+        )
         error = self.error
         if self.stopped_by == "watchdog":
             kept = self._kept
@@ -424,8 +454,7 @@ class Simulation:
     def result(self, recorder: Recorder | None = None) -> RunResult:
         """The :class:`RunResult` of the run so far."""
         metrics = self.metrics()
-        return RunResult(metrics, recorder, metrics["complete"], metrics.get("stop_reason"),
-                         self.stopped_by)
+        return RunResult(metrics, recorder, metrics["complete"], metrics.get("stop_reason"), self.stopped_by)
 
 
 def run_scenario(scenario: Scenario, **kwargs: Any) -> RunResult:

@@ -47,14 +47,24 @@ class StreamingRecorder(Recorder):
         As :class:`~physherd.recorder.Recorder`.
     """
 
-    def __init__(self, path: str | Path, steps: int, n_evaders: int, n_herders: int,
-                 evader_models: np.ndarray, record_every: int = 1,
-                 dtype: Any = np.float64) -> None:
+    def __init__(
+        self,
+        path: str | Path,
+        steps: int,
+        n_evaders: int,
+        n_herders: int,
+        evader_models: np.ndarray,
+        record_every: int = 1,
+        dtype: Any = np.float64,
+    ) -> None:
         self.path = Path(path)
         try:
             self._spool: IO[bytes] | None = tempfile.TemporaryFile(
-                mode="w+b", prefix=f".{self.path.name}.evaders.", suffix=".spool",
-                dir=self.path.parent)
+                mode="w+b",
+                prefix=f".{self.path.name}.evaders.",
+                suffix=".spool",
+                dir=self.path.parent,
+            )
         except OSError as exc:
             raise ConfigError(f"cannot write in {self.path.parent}: {exc.strerror or exc}") from None
         super().__init__(steps, n_evaders, n_herders, evader_models, record_every, dtype)
@@ -87,14 +97,16 @@ class StreamingRecorder(Recorder):
         """Write ``trajectory.npz`` (atomically), then remove the spool."""
         payload = self.npz_payload(scenario_dict, complete)
         evaders = payload.pop("evaders")
-        header = {"descr": np.lib.format.dtype_to_descr(self.dtype), "fortran_order": False,
-                  "shape": tuple(evaders.shape)}
+        header = {
+            "descr": np.lib.format.dtype_to_descr(self.dtype),
+            "fortran_order": False,
+            "shape": tuple(evaders.shape),
+        }
         del evaders  # the memory map: the spool is copied with plain reads below
         self._flush()
 
         def write(fh: IO[bytes]) -> None:
-            with zipfile.ZipFile(fh, mode="w", compression=zipfile.ZIP_STORED,
-                                 allowZip64=True) as zf:
+            with zipfile.ZipFile(fh, mode="w", compression=zipfile.ZIP_STORED, allowZip64=True) as zf:
                 for key, arr in payload.items():
                     if key == "t":  # keep np.savez's key order: t, evaders, ...
                         _entry(zf, key, arr)

@@ -21,10 +21,11 @@ import shutil
 import socket
 import traceback
 import uuid
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from itertools import product
 from pathlib import Path
-from typing import Any, Iterable, Sequence
+from typing import Any
 
 from .errors import ConfigError
 from .parsing import loads_json, read_regular_file
@@ -143,8 +144,9 @@ def parse_ints(text: str, what: str, minimum: int = 0) -> list[int]:
         try:
             a, b = (int(lo), int(hi)) if sep else (int(item), int(item))
         except ValueError:
-            raise ConfigError(f"{what} must be integers like 0,2,5 or ranges like 0-4; "
-                              f"got {item!r}") from None
+            raise ConfigError(
+                f"{what} must be integers like 0,2,5 or ranges like 0-4; got {item!r}"
+            ) from None
         if b < a:
             raise ConfigError(f"{what}: empty range {item!r}")
         if b - a + 1 + len(out) > MAX_LIST:
@@ -175,11 +177,19 @@ def run_name(s: Scenario) -> str:
     return name
 
 
-def expand_grid(base: Scenario, out: str | Path, *, models: Sequence[str],
-                evaders: Sequence[int], herders: Sequence[int], seeds: Sequence[int],
-                backends: Sequence[str], assignments: Sequence[str] = ("paper",),
-                controllers: Sequence[str] | None = None,
-                trajectory: bool = False) -> list[RunTask]:
+def expand_grid(
+    base: Scenario,
+    out: str | Path,
+    *,
+    models: Sequence[str],
+    evaders: Sequence[int],
+    herders: Sequence[int],
+    seeds: Sequence[int],
+    backends: Sequence[str],
+    assignments: Sequence[str] = ("paper",),
+    controllers: Sequence[str] | None = None,
+    trajectory: bool = False,
+) -> list[RunTask]:
     """Every combination of the lists as one :class:`RunTask` over ``base``.
 
     ``controllers`` (``controller.kind``) defaults to the base scenario's.
@@ -196,11 +206,19 @@ def expand_grid(base: Scenario, out: str | Path, *, models: Sequence[str],
     tasks = []
     kinds = list(controllers) if controllers else [base.controller.kind]
     for kind, backend, assignment, model, m, n, seed in product(
-            kinds, backends, assignments, models, evaders, herders, seeds):
-        s = base.replace({"backend": backend, "controller.kind": kind,
-                          "controller.assignment": assignment,
-                          "herd.model": model, "herd.count": m, "herders.count": n,
-                          "seed": seed})
+        kinds, backends, assignments, models, evaders, herders, seeds
+    ):
+        s = base.replace(
+            {
+                "backend": backend,
+                "controller.kind": kind,
+                "controller.assignment": assignment,
+                "herd.model": model,
+                "herd.count": m,
+                "herders.count": n,
+                "seed": seed,
+            }
+        )
         tasks.append(RunTask(run_name(s), str(out), s.to_dict(), trajectory))
     names = [t.name for t in tasks]
     if len(set(names)) != len(names):
@@ -311,14 +329,20 @@ def execute(task: RunTask) -> RunOutcome:
             os.rename(tmp, task.folder)
         except OSError as exc:
             if read_metrics(task.folder) is None:  # not a concurrent finisher: a real error
-                reason = ("it exists but holds no complete run; remove it to rerun"
-                          if task.folder.exists() else exc.strerror or str(exc))
-                return RunOutcome(task.name, False, result.metrics,
-                                  f"cannot move the run into {task.folder}: {reason}")
+                reason = (
+                    "it exists but holds no complete run; remove it to rerun"
+                    if task.folder.exists()
+                    else exc.strerror or str(exc)
+                )
+                return RunOutcome(
+                    task.name,
+                    False,
+                    result.metrics,
+                    f"cannot move the run into {task.folder}: {reason}",
+                )
         return RunOutcome(task.name, True, result.metrics)
     except Exception as exc:  # a failing run must not kill the sweep
-        return RunOutcome(task.name, False, {}, f"{type(exc).__name__}: {exc}",
-                          traceback.format_exc())
+        return RunOutcome(task.name, False, {}, f"{type(exc).__name__}: {exc}", traceback.format_exc())
     finally:
         _CURRENT["tmp"] = None
         if tmp.exists():

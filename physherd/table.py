@@ -20,9 +20,10 @@ import html
 import io
 import json
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
 import numpy as np
 
@@ -30,12 +31,25 @@ from .errors import ConfigError
 from .metrics import classify
 from .paper import TABLE2
 from .parsing import loads_json, read_regular_file
-from .runner import METRICS_FILE
 from .registry import herd_models
+from .runner import METRICS_FILE
 from .scenario import Scenario
 
-__all__ = ["Cell", "Group", "load_runs", "load_run_files", "paper_warnings", "PAPER_DURATION",
-           "cell_key", "group_runs", "render", "compare", "FORMATS", "value_text", "paper_text"]
+__all__ = [
+    "Cell",
+    "Group",
+    "load_runs",
+    "load_run_files",
+    "paper_warnings",
+    "PAPER_DURATION",
+    "cell_key",
+    "group_runs",
+    "render",
+    "compare",
+    "FORMATS",
+    "value_text",
+    "paper_text",
+]
 
 FORMATS = ("markdown", "csv", "html")
 #: Duration of the paper's runs [s] (Sec. 5); Table 2's values are for it.
@@ -173,8 +187,7 @@ def _read_run(path: Path) -> dict[str, Any]:
     return {**data, "scenario": scenario.to_dict()}
 
 
-def load_run_files(folder: str | Path,
-                   skipped: list[str] | None = None) -> list[tuple[Path, dict[str, Any]]]:
+def load_run_files(folder: str | Path, skipped: list[str] | None = None) -> list[tuple[Path, dict[str, Any]]]:
     """Every complete, valid ``metrics.json`` under ``folder`` (hidden folders skipped), with its path.
 
     Parameters
@@ -235,11 +248,15 @@ def paper_warnings(runs: Iterable[dict[str, Any]]) -> list[str]:
     other = {d: k for d, k in durations.items() if d != PAPER_DURATION}
     if other:
         listed = ", ".join(f"{k} of {d:g} s" for d, k in sorted(other.items()))
-        out.append(f"{sum(other.values())} of {sum(durations.values())} runs do not last the "
-                   f"paper's {PAPER_DURATION:g} s ({listed})")
+        out.append(
+            f"{sum(other.values())} of {sum(durations.values())} runs do not last the "
+            f"paper's {PAPER_DURATION:g} s ({listed})"
+        )
     if short:
-        out.append(f"{short} runs end before the reference's switch to its moving phase (their "
-                   "metrics cover the static reference only)")
+        out.append(
+            f"{short} runs end before the reference's switch to its moving phase (their "
+            "metrics cover the static reference only)"
+        )
     if out:
         out[-1] += "; those cells are not comparable with the paper's values"
     return out
@@ -266,13 +283,15 @@ def _label(flat: dict[str, Any], defaults: dict[str, Any]) -> str:
     else:
         head = f"{flat.get('backend')}, controller {kind}"
     shown = {"backend", "controller.assignment", "controller.kind"}
-    diffs = [f"{k}={json.dumps(v)}" for k, v in sorted(flat.items())
-             if k not in _GRID_KEYS | shown and defaults.get(k) != v]
+    diffs = [
+        f"{k}={json.dumps(v)}"
+        for k, v in sorted(flat.items())
+        if k not in _GRID_KEYS | shown and defaults.get(k) != v
+    ]
     return head + (f" ({', '.join(diffs)})" if diffs else "")
 
 
-def cell_key(run: dict[str, Any],
-             defaults: dict[str, Any] | None = None) -> tuple[str, tuple[str, int, int]]:
+def cell_key(run: dict[str, Any], defaults: dict[str, Any] | None = None) -> tuple[str, tuple[str, int, int]]:
     """The group label and ``(model, m, n)`` cell of a run's ``metrics.json`` dict."""
     if defaults is None:
         defaults = _flatten(Scenario().to_dict())
@@ -289,8 +308,14 @@ def group_runs(runs: Iterable[dict[str, Any]]) -> list[Group]:
         label, key = cell_key(r, defaults)
         flat = _flatten(r["scenario"])
         g = groups.setdefault(label, Group(label))
-        cell = g.cells.setdefault(key, Cell(*key, red_L_mu=flat.get("metrics.red_L_mu", 0.6),
-                                            yellow_L_sigma=flat.get("metrics.yellow_L_sigma", 1.0)))
+        cell = g.cells.setdefault(
+            key,
+            Cell(
+                *key,
+                red_L_mu=flat.get("metrics.red_L_mu", 0.6),
+                yellow_L_sigma=flat.get("metrics.yellow_L_sigma", 1.0),
+            ),
+        )
         cell.seeds.append(int(flat["seed"]))
         cell.L_mu.append(float(r["L_mu_paper"]))
         cell.L_sigma.append(float(r["L_sigma_paper"]))
@@ -340,12 +365,13 @@ def _markdown(groups: list[Group]) -> str:
     for g in groups:
         seeds = sorted({s for c in g.cells.values() for s in c.seeds})
         sizes = sorted({len(c.seeds) for c in g.cells.values()})
-        per_cell = ("in every cell" if len(sizes) == 1
-                    else f"with {sizes[0]}-{sizes[-1]} seeds per cell")
+        per_cell = "in every cell" if len(sizes) == 1 else f"with {sizes[0]}-{sizes[-1]} seeds per cell"
         out.append(f"## {g.label}\n")
-        out.append(f"Seeds {', '.join(map(str, seeds))} {per_cell}. Each cell: L_mu \\| L_sigma in the "
-                   "paper's units (10 m \\| (10 m)^2), mean ± sample std over seeds, "
-                   "Definition 1's colour of the means; below it the paper's value.\n")
+        out.append(
+            f"Seeds {', '.join(map(str, seeds))} {per_cell}. Each cell: L_mu \\| L_sigma in the "
+            "paper's units (10 m \\| (10 m)^2), mean ± sample std over seeds, "
+            "Definition 1's colour of the means; below it the paper's value.\n"
+        )
         for model in g.models():
             ms, ns = _axes(g, model)
             out.append(f"### {model.capitalize()}\n")
@@ -372,9 +398,25 @@ def _markdown(groups: list[Group]) -> str:
     return "\n".join(out)
 
 
-_CSV_HEADER = ["group", "model", "m", "n", "seeds", "L_mu_mean", "L_mu_std", "L_sigma_mean",
-               "L_sigma_std", "colour", "green_seeds", "yellow_seeds", "red_seeds",
-               "paper_L_mu", "paper_L_sigma", "paper_colour", "agrees"]
+_CSV_HEADER = [
+    "group",
+    "model",
+    "m",
+    "n",
+    "seeds",
+    "L_mu_mean",
+    "L_mu_std",
+    "L_sigma_mean",
+    "L_sigma_std",
+    "colour",
+    "green_seeds",
+    "yellow_seeds",
+    "red_seeds",
+    "paper_L_mu",
+    "paper_L_sigma",
+    "paper_colour",
+    "agrees",
+]
 
 
 def _cell_text(value: Any) -> Any:
@@ -393,25 +435,48 @@ def _csv(groups: list[Group]) -> str:
             c = g.cells[key]
             p = c.paper or ("", "", "")
             sc = c.seed_colours
-            w.writerow([_cell_text(g.label), c.model, c.m, c.n, len(c.seeds), repr(c.mu[0]), repr(c.mu[1]),
-                        repr(c.sigma[0]), repr(c.sigma[1]), c.colour, sc["green"], sc["yellow"],
-                        sc["red"], p[0], p[1], p[2],
-                        "" if c.agrees is None else str(c.agrees).lower()])
+            w.writerow(
+                [
+                    _cell_text(g.label),
+                    c.model,
+                    c.m,
+                    c.n,
+                    len(c.seeds),
+                    repr(c.mu[0]),
+                    repr(c.mu[1]),
+                    repr(c.sigma[0]),
+                    repr(c.sigma[1]),
+                    c.colour,
+                    sc["green"],
+                    sc["yellow"],
+                    sc["red"],
+                    p[0],
+                    p[1],
+                    p[2],
+                    "" if c.agrees is None else str(c.agrees).lower(),
+                ]
+            )
     return buf.getvalue()
 
 
 def _html(groups: list[Group]) -> str:
     e = html.escape
-    out = ["<!DOCTYPE html>", '<html><head><meta charset="utf-8"><title>physherd: Table 2</title>',
-           "<style>table{border-collapse:collapse;margin-bottom:1em}td,th{border:1px solid #999;"
-           "padding:4px 8px;font:13px monospace;text-align:center}small{color:#333}</style>",
-           "</head><body>"]
+    out = [
+        "<!DOCTYPE html>",
+        '<html><head><meta charset="utf-8"><title>physherd: Table 2</title>',
+        "<style>table{border-collapse:collapse;margin-bottom:1em}td,th{border:1px solid #999;"
+        "padding:4px 8px;font:13px monospace;text-align:center}small{color:#333}</style>",
+        "</head><body>",
+    ]
     for g in groups:
         out.append(f"<h2>{e(g.label)}</h2>")
         for model in g.models():
             ms, ns = _axes(g, model)
-            out.append(f"<h3>{e(model.capitalize())}</h3><table><tr><th>m \\ n</th>"
-                       + "".join(f"<th>{n}</th>" for n in ns) + "</tr>")
+            out.append(
+                f"<h3>{e(model.capitalize())}</h3><table><tr><th>m \\ n</th>"
+                + "".join(f"<th>{n}</th>" for n in ns)
+                + "</tr>"
+            )
             for m in ms:
                 out.append(f"<tr><th>{m}</th>")
                 for n in ns:
@@ -421,8 +486,10 @@ def _html(groups: list[Group]) -> str:
                         continue
                     paper = ""
                     if c.paper is not None:
-                        paper = (f'<br><small style="background:{_BG[c.paper[2]]}">paper '
-                                 f"{e(_paper_value(c))}</small>")
+                        paper = (
+                            f'<br><small style="background:{_BG[c.paper[2]]}">paper '
+                            f"{e(_paper_value(c))}</small>"
+                        )
                     out.append(f'<td style="background:{_BG[c.colour]}">{e(_value(c))}{paper}</td>')
                 out.append("</tr>")
             out.append("</table>")
@@ -458,19 +525,26 @@ def compare(groups: list[Group], paper_failures_only: bool = False) -> str:
     if paper_failures_only:
         keys = {k for k in keys if TABLE2.get(k[0], {}).get(k[1:], (0, 0, "green"))[2] != "green"}
     keys_sorted = sorted(keys, key=lambda k: (_model_rank(k[0]), k[1], k[2]))
-    out = ["| model | m | n | paper | " + " | ".join(g.label for g in groups) + " |",
-           "|---|---:|---:|---|" + "---|" * len(groups)]
+    out = [
+        "| model | m | n | paper | " + " | ".join(g.label for g in groups) + " |",
+        "|---|---:|---:|---|" + "---|" * len(groups),
+    ]
     for k in keys_sorted:
         cells = [g.cells[k] for g in groups]
         c0 = cells[0]
         paper = "" if c0.paper is None else f"{_DOT[c0.paper[2]]} {_paper_value(c0, ' &#124; ')}"
-        out.append(f"| {k[0]} | {k[1]} | {k[2]} | {paper} | "
-                   + " | ".join(f"{_DOT[c.colour]} {_value(c, ' &#124; ')}" for c in cells) + " |")
+        out.append(
+            f"| {k[0]} | {k[1]} | {k[2]} | {paper} | "
+            + " | ".join(f"{_DOT[c.colour]} {_value(c, ' &#124; ')}" for c in cells)
+            + " |"
+        )
     counts = []
     for g in groups:
         colours = [g.cells[k].colour for k in keys_sorted]
-        counts.append(f"{g.label}: {colours.count('green')} green, {colours.count('yellow')} "
-                      f"yellow, {colours.count('red')} red")
+        counts.append(
+            f"{g.label}: {colours.count('green')} green, {colours.count('yellow')} "
+            f"yellow, {colours.count('red')} red"
+        )
     out.append("")
     out.append(f"Over these {len(keys_sorted)} cells: " + "; ".join(counts) + ".")
     return "\n".join(out) + "\n"

@@ -32,15 +32,21 @@ from .table import _flatten
 __all__ = ["TASK_METRICS", "task_cells", "task_table", "task_colour"]
 
 #: The metrics ``--metric`` can tabulate, with their unit.
-TASK_METRICS = {"chi_final": "", "chi_mean": "", "goal_time": "s", "path_length": "m",
-                "control_effort": "m^2/s"}
+TASK_METRICS = {
+    "chi_final": "",
+    "chi_mean": "",
+    "goal_time": "s",
+    "path_length": "m",
+    "control_effort": "m^2/s",
+}
 _DOT = {"green": "🟢", "yellow": "🟡", "red": "🔴"}
 
 Key = tuple[str, int, int]
 
 
-def task_cells(runs: list[dict[str, Any]], metric: str
-               ) -> tuple[list[str], dict[Key, dict[str, list[float | None]]], str]:
+def task_cells(
+    runs: list[dict[str, Any]], metric: str
+) -> tuple[list[str], dict[Key, dict[str, list[float | None]]], str]:
     """Per group and (model, m, n): the metric's value of each seed (None: not reached).
 
     A group is a controller (``controller.kind``) plus whatever else differs
@@ -61,15 +67,13 @@ def task_cells(runs: list[dict[str, Any]], metric: str
         If ``metric`` is not one of :data:`TASK_METRICS` or no run has it.
     """
     if metric not in TASK_METRICS:
-        raise ConfigError(f"--metric must be one of definition1, {', '.join(TASK_METRICS)}; "
-                          f"got {metric!r}")
+        raise ConfigError(f"--metric must be one of definition1, {', '.join(TASK_METRICS)}; got {metric!r}")
     defaults = _flatten(Scenario().to_dict())
     grid = {"seed", "herd.model", "herd.count", "herders.count", "controller.kind"}
     rows = [(r, _flatten(r["scenario"])) for r in runs if metric in r]
     if not rows:
         raise ConfigError(f"no run has the metric {metric!r} (made before it existed?)")
-    diffs = [{k: v for k, v in flat.items() if k not in grid and defaults.get(k) != v}
-             for _, flat in rows]
+    diffs = [{k: v for k, v in flat.items() if k not in grid and defaults.get(k) != v} for _, flat in rows]
     shared = {k: v for k, v in diffs[0].items() if all(d.get(k) == v for d in diffs)}
     cells: dict[Key, dict[str, list[float | None]]] = {}
     for (r, flat), diff in zip(rows, diffs, strict=True):
@@ -77,8 +81,7 @@ def task_cells(runs: list[dict[str, Any]], metric: str
         label = flat.get("controller.kind", "implicit") + (f" ({', '.join(rest)})" if rest else "")
         key = (flat["herd.model"], int(flat["herd.count"]), int(flat["herders.count"]))
         value = r[metric]
-        cells.setdefault(key, {}).setdefault(label, []).append(
-            None if value is None else float(value))
+        cells.setdefault(key, {}).setdefault(label, []).append(None if value is None else float(value))
     labels = sorted({g for row in cells.values() for g in row})
     text = ", ".join(f"{k}={json.dumps(v)}" for k, v in sorted(shared.items()))
     return labels, cells, text
@@ -127,13 +130,26 @@ def task_table(runs: list[dict[str, Any]], metric: str, fmt: str = "markdown") -
     if fmt == "csv":
         buf = io.StringIO()
         w = csv.writer(buf, lineterminator="\n")
-        w.writerow(["model", "m", "n", "group", "seeds", "reached", f"{metric}_mean",
-                    f"{metric}_std", "colour"])
+        w.writerow(
+            [
+                "model",
+                "m",
+                "n",
+                "group",
+                "seeds",
+                "reached",
+                f"{metric}_mean",
+                f"{metric}_std",
+                "colour",
+            ]
+        )
     elif fmt == "markdown":
         common = f" Every run: {shared}." if shared else ""
-        out = [f"{metric}{unit}: mean ± sample std over seeds.{common}\n",
-               "| model | m | n | " + " | ".join(labels) + " |",
-               "|---|---:|---:|" + "---|" * len(labels)]
+        out = [
+            f"{metric}{unit}: mean ± sample std over seeds.{common}\n",
+            "| model | m | n | " + " | ".join(labels) + " |",
+            "|---|---:|---:|" + "---|" * len(labels),
+        ]
     else:
         raise ConfigError(f"--format with --metric must be markdown or csv; got {fmt!r}")
     for key in _ordered(cells):

@@ -159,37 +159,51 @@ def _stdout(stream: io.StringIO) -> Iterator[io.StringIO]:
 FAULTS: dict[str, tuple[str, Callable[[], contextlib.AbstractContextManager]]] = {
     "disk full at fsync": (
         "fsync(2) fails with ENOSPC",
-        lambda: _patch("physherd.io.os.fsync", side_effect=_oserror(errno.ENOSPC))),
+        lambda: _patch("physherd.io.os.fsync", side_effect=_oserror(errno.ENOSPC)),
+    ),
     "disk full at write": (
         "write(2) fails with ENOSPC",
-        lambda: _patch("physherd.io.os.fdopen", side_effect=lambda fd, mode: _FullDiskFile(fd))),
+        lambda: _patch("physherd.io.os.fdopen", side_effect=lambda fd, mode: _FullDiskFile(fd)),
+    ),
     "disk full for the trajectory": (
         "writing trajectory.npz fails with ENOSPC, metrics.json fits",
-        lambda: _patch("physherd.io.np.savez", side_effect=_oserror(errno.ENOSPC))),
+        lambda: _patch("physherd.io.np.savez", side_effect=_oserror(errno.ENOSPC)),
+    ),
     "disk nearly full": (
         "the disk has 1 MiB free",
-        lambda: _patch("physherd.preflight.shutil.disk_usage",
-                       return_value=SimpleNamespace(total=2**40, used=2**40 - 2**20, free=2**20))),
+        lambda: _patch(
+            "physherd.preflight.shutil.disk_usage",
+            return_value=SimpleNamespace(total=2**40, used=2**40 - 2**20, free=2**20),
+        ),
+    ),
     "read-only folder": (
         "creating a file fails with EROFS",
-        lambda: _patch("physherd.io.tempfile.mkstemp", side_effect=_oserror(errno.EROFS))),
+        lambda: _patch("physherd.io.tempfile.mkstemp", side_effect=_oserror(errno.EROFS)),
+    ),
     "forbidden folder": (
         "creating a file fails with EACCES",
-        lambda: _patch("physherd.io.tempfile.mkstemp", side_effect=_oserror(errno.EACCES))),
+        lambda: _patch("physherd.io.tempfile.mkstemp", side_effect=_oserror(errno.EACCES)),
+    ),
     "unreadable file": (
         "opening the file fails with EACCES",
-        lambda: _patch("physherd.parsing.open", create=True, side_effect=PermissionError(
-            errno.EACCES, os.strerror(errno.EACCES)))),
+        lambda: _patch(
+            "physherd.parsing.open",
+            create=True,
+            side_effect=PermissionError(errno.EACCES, os.strerror(errno.EACCES)),
+        ),
+    ),
     "stdout on a full disk": (
         "standard output fails with ENOSPC, as `> /dev/full`",
-        lambda: _stdout(_FailingStdout(_oserror(errno.ENOSPC)))),
+        lambda: _stdout(_FailingStdout(_oserror(errno.ENOSPC))),
+    ),
     "stdout closed early": (
         "standard output is closed after 2 lines, as `| head -2`",
-        lambda: _stdout(_FailingStdout(BrokenPipeError(errno.EPIPE, os.strerror(errno.EPIPE)),
-                                       writes=4))),
+        lambda: _stdout(_FailingStdout(BrokenPipeError(errno.EPIPE, os.strerror(errno.EPIPE)), writes=4)),
+    ),
     "OpenCV refuses the video": (
         "cv2.VideoWriter cannot open its file",
-        lambda: _patch("physherd.render.video.cv2.VideoWriter.isOpened", return_value=False)),
+        lambda: _patch("physherd.render.video.cv2.VideoWriter.isOpened", return_value=False),
+    ),
 }
 
 _RUN = "run --backend kinematic --evaders 5 --duration 0.4 --quiet"
@@ -208,10 +222,11 @@ def _npz(**arrays: Any) -> bytes:
 def _saved_run() -> tuple[bytes, str]:
     """``trajectory.npz`` and ``metrics.json`` of a real 0.4 s kinematic run of 5 evaders."""
     with tempfile.TemporaryDirectory(prefix="physherd-badinput-run-") as tmp:
-        run_to_folder(Scenario(duration=0.4, backend="kinematic",
-                               herd=HerdSpec(count=5)), tmp)
-        return (Path(tmp, "trajectory.npz").read_bytes(),
-                Path(tmp, "metrics.json").read_text(encoding="utf-8"))
+        run_to_folder(Scenario(duration=0.4, backend="kinematic", herd=HerdSpec(count=5)), tmp)
+        return (
+            Path(tmp, "trajectory.npz").read_bytes(),
+            Path(tmp, "metrics.json").read_text(encoding="utf-8"),
+        )
 
 
 def _members(data: bytes) -> dict[str, bytes]:
@@ -260,7 +275,8 @@ def _huge_header() -> bytes:
     members = _members(_saved_run()[0])
     head = io.BytesIO()
     np.lib.format.write_array_header_1_0(
-        head, {"descr": "<f8", "fortran_order": False, "shape": (100_000, 100_000, 2)})
+        head, {"descr": "<f8", "fortran_order": False, "shape": (100_000, 100_000, 2)}
+    )
     members["evaders.npy"] = head.getvalue() + b"\0" * 64
     return _zip(members)
 
@@ -274,7 +290,7 @@ def _bad_local_header() -> bytes:
     data = bytearray(_saved_run()[0])
     with zipfile.ZipFile(io.BytesIO(bytes(data))) as z:
         start = z.getinfo("evaders.npy").header_offset
-    data[start:start + 4] = b"XXXX"
+    data[start : start + 4] = b"XXXX"
     return bytes(data)
 
 
@@ -407,10 +423,16 @@ CASES: tuple[BadInput, ...] = (
     _cli("gains --gain-H -1", "controller.H must be > 0"),
     _cli("gains --dt 0", "--dt must be > 0"),
     _cli("gains --gain-F 1e308 --gain-H 1e308", "cannot analyse F=1e+308, H=1e+308"),
-    _cli("run --backend kinematic --duration 2 --gain-F 1e308 --gain-H 1e308 --out out",
-         "watchdog stopped the run: non-finite herder command at t = 0.00 s", code=1),
-    _cli("run --backend kinematic --duration 2 --set herd.std=1e300 --out out",
-         "watchdog stopped the run: non-finite herder command at t = 0.00 s", code=1),
+    _cli(
+        "run --backend kinematic --duration 2 --gain-F 1e308 --gain-H 1e308 --out out",
+        "watchdog stopped the run: non-finite herder command at t = 0.00 s",
+        code=1,
+    ),
+    _cli(
+        "run --backend kinematic --duration 2 --set herd.std=1e300 --out out",
+        "watchdog stopped the run: non-finite herder command at t = 0.00 s",
+        code=1,
+    ),
     _cli("frobnicate", "invalid choice: 'frobnicate'"),
     _cli("run --evaders", "argument --evaders: expected one argument"),
     _cli("run --video v.avi", "video path v.avi must end in .mp4"),
@@ -423,19 +445,31 @@ CASES: tuple[BadInput, ...] = (
     _cli("render missing --video v.mp4", "missing/trajectory.npz not found"),
     _cli("render . --figure f.txt", "--figure path f.txt must end in .png"),
     _cli("render . --figure f.png --trail 3", "--trail is a video flag: add --video PATH.mp4"),
-    BadInput("file system", "render . --video v.mp4", "cannot read trajectory.npz: not an .npz archive",
-             files=(("trajectory.npz", "not an archive\n"),)),
-    BadInput("file system", "render . --video v.mp4", "trajectory.npz not found",
-             files=(("trajectory.npz", None),)),
-    BadInput("file system", "render . --video v.mp4", "trajectory.npz lacks centres, controlled",
-             files=(("trajectory.npz", _npz(t=[0.0], evaders=[[[0.0, 0.0]]])),)),
+    BadInput(
+        "file system",
+        "render . --video v.mp4",
+        "cannot read trajectory.npz: not an .npz archive",
+        files=(("trajectory.npz", "not an archive\n"),),
+    ),
+    BadInput(
+        "file system",
+        "render . --video v.mp4",
+        "trajectory.npz not found",
+        files=(("trajectory.npz", None),),
+    ),
+    BadInput(
+        "file system",
+        "render . --video v.mp4",
+        "trajectory.npz lacks centres, controlled",
+        files=(("trajectory.npz", _npz(t=[0.0], evaders=[[[0.0, 0.0]]])),),
+    ),
     _cli("run --modle mix", "unrecognized arguments: --modle mix (did you mean --model?)"),
     _cli("run --no-trajectroy", "(did you mean --no-trajectory?)"),
     # -- scenario files
     _toml('[herd]\nmodle = "mix"\n', "did you mean 'herd.model'"),
     _toml("sead = 1\n", "did you mean 'seed'"),
     _toml("[hred]\ncount = 3\n", "did you mean [herd]"),
-    _toml("[herd]\ncolour = \"white\"\n", "unknown key 'herd.colour'"),
+    _toml('[herd]\ncolour = "white"\n', "unknown key 'herd.colour'"),
     _toml('[herd]\ncount = "5"\n', "herd.count must be a whole number, got '5'"),
     _toml("[herd]\ncount = 2.5\n", "herd.count must be a whole number, got 2.5"),
     _toml("[herd.count]\n", "herd.count must be a whole number, got a table"),
@@ -457,61 +491,155 @@ CASES: tuple[BadInput, ...] = (
     _toml("[physics]\nwalls = [[[0, 0], [1, 1], [2, 2]]]\n", "physics.walls[0] must be a segment"),
     _toml("[herd\n", "not valid TOML"),
     _toml(b"seed = 1 # \xff\xfe\n", "not valid TOML"),
-    BadInput("scenario file", "run --scenario s.toml", "cannot read scenario file s.toml: Is a directory",
-             files=(("s.toml", None),)),
-    BadInput("scenario file", "run --scenario s.toml", "cannot read scenario file s.toml: Permission denied",
-             files=(("s.toml", "seed = 1\n"),), fault="unreadable file"),
+    BadInput(
+        "scenario file",
+        "run --scenario s.toml",
+        "cannot read scenario file s.toml: Is a directory",
+        files=(("s.toml", None),),
+    ),
+    BadInput(
+        "scenario file",
+        "run --scenario s.toml",
+        "cannot read scenario file s.toml: Permission denied",
+        files=(("s.toml", "seed = 1\n"),),
+        fault="unreadable file",
+    ),
     # -- Python API
     _api("Scenario(seed=-1)", lambda: Scenario(seed=-1), "seed must be >= 0"),
     _api("HerdSpec(count=0)", lambda: HerdSpec(count=0), "herd.count must be >= 1"),
-    _api("HerdSpec(cuont=300)", lambda: HerdSpec(cuont=300), "HerdSpec: unknown parameter 'cuont' (did you mean 'count'?)"),
-    _api("Scenario(sed=1)", lambda: Scenario(sed=1), "Scenario: unknown parameter 'sed' (did you mean 'seed'?)"),
-    _api('HerdSpec(count="5")', lambda: HerdSpec(count="5"), "herd.count must be a whole number, got '5'"),
+    _api(
+        "HerdSpec(cuont=300)",
+        lambda: HerdSpec(cuont=300),
+        "HerdSpec: unknown parameter 'cuont' (did you mean 'count'?)",
+    ),
+    _api(
+        "Scenario(sed=1)",
+        lambda: Scenario(sed=1),
+        "Scenario: unknown parameter 'sed' (did you mean 'seed'?)",
+    ),
+    _api(
+        'HerdSpec(count="5")',
+        lambda: HerdSpec(count="5"),
+        "herd.count must be a whole number, got '5'",
+    ),
     _api("HerdSpec(v_max=nan)", lambda: HerdSpec(v_max=nan), "herd.v_max must be finite"),
     _api("HerderSpec(radius=-1.0)", lambda: HerderSpec(radius=-1.0), "herders.radius must be >= 0"),
-    _api("ReferenceSpec(position=(nan, 0.0))", lambda: ReferenceSpec(position=(nan, 0.0)), "reference.position[0] must be finite"),
+    _api(
+        "ReferenceSpec(position=(nan, 0.0))",
+        lambda: ReferenceSpec(position=(nan, 0.0)),
+        "reference.position[0] must be finite",
+    ),
     _api("ControllerSpec(F=-1.0)", lambda: ControllerSpec(F=-1.0), "controller.F must be > 0"),
-    _api("PhysicsSpec(evader_mass=-60.0)", lambda: PhysicsSpec(evader_mass=-60.0), "physics.evader_mass must be > 0"),
-    _api("PhysicsSpec(radius=0.4)", lambda: PhysicsSpec(radius=0.4), "PhysicsSpec: unknown parameter 'radius'"),
+    _api(
+        "PhysicsSpec(evader_mass=-60.0)",
+        lambda: PhysicsSpec(evader_mass=-60.0),
+        "physics.evader_mass must be > 0",
+    ),
+    _api(
+        "PhysicsSpec(radius=0.4)",
+        lambda: PhysicsSpec(radius=0.4),
+        "PhysicsSpec: unknown parameter 'radius'",
+    ),
     _api('ControllerSpec(model="ful")', lambda: ControllerSpec(model="ful"), "did you mean 'full'"),
-    _api("MetricsSpec(window=(0.5, 0.2))", lambda: MetricsSpec(window=(0.5, 0.2)), "metrics.window must satisfy"),
+    _api(
+        "MetricsSpec(window=(0.5, 0.2))",
+        lambda: MetricsSpec(window=(0.5, 0.2)),
+        "metrics.window must satisfy",
+    ),
     _api("Scenario(duration=0)", lambda: Scenario(duration=0), "duration must be > 0"),
     _api('Scenario(backend="physic")', lambda: Scenario(backend="physic"), "backend must be one of"),
-    _api('Scenario(herd={"count": 3})', lambda: Scenario(herd={"count": 3}), "herd must be a HerdSpec"),
-    _api('Scenario().replace({"herd.cuont": 3})', lambda: Scenario().replace({"herd.cuont": 3}), "did you mean 'herd.count'"),
-    _api('Scenario().replace("herd.count=3")', lambda: Scenario().replace("herd.count=3"), "overrides must be a mapping"),
-    _api('Scenario.from_dict({"herd": {"count": {}}})', lambda: Scenario.from_dict({"herd": {"count": {}}}), "herd.count must be a whole number, got a table"),
-    _api('Scenario.from_dict([("seed", 1)])', lambda: Scenario.from_dict([("seed", 1)]), "expected a table of parameters"),
-    _api('load_scenario("missing.toml")', lambda: load_scenario("missing.toml"), "scenario file not found"),
-    _api('Simulation("scenario.toml")', lambda: Simulation("scenario.toml"), "Simulation needs a Scenario"),
-    _api('run_to_folder(Scenario(duration=0.4, backend="kinematic"), "out", record_every=0)',
-         lambda: run_to_folder(Scenario(duration=0.4, backend="kinematic"), "out", record_every=0),
-         "must be a whole number from 1 to 1e+09"),
-    _api('Simulation(Scenario(duration=1.0).replace({"controller.H": 1.0}))',
-         lambda: Simulation(Scenario(duration=1.0).replace({"controller.H": 1.0})),
-         "stability condition"),
+    _api(
+        'Scenario(herd={"count": 3})',
+        lambda: Scenario(herd={"count": 3}),
+        "herd must be a HerdSpec",
+    ),
+    _api(
+        'Scenario().replace({"herd.cuont": 3})',
+        lambda: Scenario().replace({"herd.cuont": 3}),
+        "did you mean 'herd.count'",
+    ),
+    _api(
+        'Scenario().replace("herd.count=3")',
+        lambda: Scenario().replace("herd.count=3"),
+        "overrides must be a mapping",
+    ),
+    _api(
+        'Scenario.from_dict({"herd": {"count": {}}})',
+        lambda: Scenario.from_dict({"herd": {"count": {}}}),
+        "herd.count must be a whole number, got a table",
+    ),
+    _api(
+        'Scenario.from_dict([("seed", 1)])',
+        lambda: Scenario.from_dict([("seed", 1)]),
+        "expected a table of parameters",
+    ),
+    _api(
+        'load_scenario("missing.toml")',
+        lambda: load_scenario("missing.toml"),
+        "scenario file not found",
+    ),
+    _api(
+        'Simulation("scenario.toml")',
+        lambda: Simulation("scenario.toml"),
+        "Simulation needs a Scenario",
+    ),
+    _api(
+        'run_to_folder(Scenario(duration=0.4, backend="kinematic"), "out", record_every=0)',
+        lambda: run_to_folder(Scenario(duration=0.4, backend="kinematic"), "out", record_every=0),
+        "must be a whole number from 1 to 1e+09",
+    ),
+    _api(
+        'Simulation(Scenario(duration=1.0).replace({"controller.H": 1.0}))',
+        lambda: Simulation(Scenario(duration=1.0).replace({"controller.H": 1.0})),
+        "stability condition",
+    ),
     # -- file-system faults
     _fs(f"{_RUN} --out f", "output path f exists and is not a folder", files=(("f", ""),)),
     _fs(f"{_RUN} --out f/x", "cannot create output folder f/x: Not a directory", files=(("f", ""),)),
     _fs(f"{_RUN} --out /proc/forbidden/x", "cannot create output folder /proc/forbidden/x"),
     _fs(f"{_RUN} --out /dev/full", "output path /dev/full exists and is not a folder"),
-    _fs(f"{_RUN} --out out", "output folder out is not writable: Read-only file system",
-        fault="read-only folder"),
-    _fs(f"{_RUN} --out out", "output folder out is not writable: Permission denied",
-        fault="forbidden folder"),
-    _fs(f"{_RUN} --out out", "cannot write out/trajectory.npz: No space left on device",
-        fault="disk full at fsync"),
-    _fs(f"{_RUN} --out out", "cannot write out/trajectory.npz: No space left on device",
-        fault="disk full at write"),
-    _fs("run --backend kinematic --evaders 300 --out out",
-        "out/trajectory.npz needs about 50.4 MiB, only 1 MiB free on its disk", fault="disk nearly full"),
-    _fs(f"{_RUN} --out out", "No space left on device; metrics.json was saved without it",
-        fault="disk full for the trajectory"),
-    _fs(f"{_RUN} --no-trajectory --out out", "cannot write out/metrics.json: Is a directory",
-        files=(("out/metrics.json", None),)),
-    BadInput("file system", 'run_to_folder(Scenario(duration=0.4, backend="kinematic"), "f")',
-             "output path f exists and is not a folder", files=(("f", ""),),
-             api=lambda: run_to_folder(Scenario(duration=0.4, backend="kinematic"), "f")),
+    _fs(
+        f"{_RUN} --out out",
+        "output folder out is not writable: Read-only file system",
+        fault="read-only folder",
+    ),
+    _fs(
+        f"{_RUN} --out out",
+        "output folder out is not writable: Permission denied",
+        fault="forbidden folder",
+    ),
+    _fs(
+        f"{_RUN} --out out",
+        "cannot write out/trajectory.npz: No space left on device",
+        fault="disk full at fsync",
+    ),
+    _fs(
+        f"{_RUN} --out out",
+        "cannot write out/trajectory.npz: No space left on device",
+        fault="disk full at write",
+    ),
+    _fs(
+        "run --backend kinematic --evaders 300 --out out",
+        "out/trajectory.npz needs about 50.4 MiB, only 1 MiB free on its disk",
+        fault="disk nearly full",
+    ),
+    _fs(
+        f"{_RUN} --out out",
+        "No space left on device; metrics.json was saved without it",
+        fault="disk full for the trajectory",
+    ),
+    _fs(
+        f"{_RUN} --no-trajectory --out out",
+        "cannot write out/metrics.json: Is a directory",
+        files=(("out/metrics.json", None),),
+    ),
+    BadInput(
+        "file system",
+        'run_to_folder(Scenario(duration=0.4, backend="kinematic"), "f")',
+        "output path f exists and is not a folder",
+        files=(("f", ""),),
+        api=lambda: run_to_folder(Scenario(duration=0.4, backend="kinematic"), "f"),
+    ),
     # -- numbers that overflow a float, and integers beyond int64
     _cli(f"run --set herd.std={_ZEROS}", "herd.std must be a finite number (|x| < 1.8e308)"),
     _cli(f"run --set duration={_ZEROS}", "duration must be a finite number"),
@@ -524,40 +652,69 @@ CASES: tuple[BadInput, ...] = (
     _toml(f"duration = {_ZEROS}\n", "duration must be a finite number"),
     _toml(f"[herd]\nmean = [0, {_ZEROS}]\n", "herd.mean[1] must be a finite number"),
     _toml(f"[physics]\nsubsteps = {_ZEROS}\n", "physics.substeps must be <= 1000"),
-    _api('Scenario().replace({"herd.std": 10**400})',
-         lambda: Scenario().replace({"herd.std": 10**400}), "herd.std must be a finite number"),
-    _api("HerdSpec(count=10**30)", lambda: HerdSpec(count=10**30),
-         "herd.count must be <= 9223372036854775807"),
-    _api("PhysicsSpec(walls=[[[10**400, 0], [1, 1]]])", lambda: PhysicsSpec(walls=[[[10**400, 0], [1, 1]]]),
-         "physics.walls[0][0][0] must be a finite number"),
+    _api(
+        'Scenario().replace({"herd.std": 10**400})',
+        lambda: Scenario().replace({"herd.std": 10**400}),
+        "herd.std must be a finite number",
+    ),
+    _api(
+        "HerdSpec(count=10**30)",
+        lambda: HerdSpec(count=10**30),
+        "herd.count must be <= 9223372036854775807",
+    ),
+    _api(
+        "PhysicsSpec(walls=[[[10**400, 0], [1, 1]]])",
+        lambda: PhysicsSpec(walls=[[[10**400, 0], [1, 1]]]),
+        "physics.walls[0][0][0] must be a finite number",
+    ),
     # -- deep nesting
     _toml(f"seed = {_DEEP}\n", "s.toml: nested more than 32 levels deep"),
     _toml("[herd]\nmean = " + "[" * 40 + "]" * 40 + "\n", "s.toml: nested more than 32 levels deep"),
     _toml("a" + ".a" * 40 + " = 1\n", "s.toml: nested more than 32 levels deep"),
-    _cli("run --set 'herd.mean=" + "[" * 4000 + "]" * 4000 + "'", "--set herd.mean: nested more than 32"),
-    _cli("run --set 'herd.mean=" + "{a=" * 40 + "1" + "}" * 40 + "'", "--set herd.mean: nested more than 32"),
-    _api('Scenario.from_dict({"herd": {"mean": deep}})  # 100,000 nested lists',
-         lambda: Scenario.from_dict({"herd": {"mean": _nested(100_000)}}),
-         "herd.mean must be a pair [x, y] of numbers, got a list [[[[...]]]]"),
+    _cli(
+        "run --set 'herd.mean=" + "[" * 4000 + "]" * 4000 + "'",
+        "--set herd.mean: nested more than 32",
+    ),
+    _cli(
+        "run --set 'herd.mean=" + "{a=" * 40 + "1" + "}" * 40 + "'",
+        "--set herd.mean: nested more than 32",
+    ),
+    _api(
+        'Scenario.from_dict({"herd": {"mean": deep}})  # 100,000 nested lists',
+        lambda: Scenario.from_dict({"herd": {"mean": _nested(100_000)}}),
+        "herd.mean must be a pair [x, y] of numbers, got a list [[[[...]]]]",
+    ),
     # -- sizes with no bound
     _cli("run --herders 1000000000000 --no-trajectory", "herders need about", volatile=True),
-    _cli("run --evaders 100000 --herders 100000 --no-trajectory", "herders need about",
-         volatile=True),
+    _cli("run --evaders 100000 --herders 100000 --no-trajectory", "herders need about", volatile=True),
     _cli("bench --evaders 1000000000", "GiB available", volatile=True),
     _cli("bench --steps 100000000000", "--steps must be <= 1e+09"),
-    _cli("sweep --seeds 0-99999999999 --dry-run --out sw", "--seeds lists more than 100000 values",
-         absent=("sw",)),
-    _cli("sweep --evaders 1-90000 --herders 1-90000 --dry-run --out sw",
-         "the sweep's lists make 24300000000 runs, more than 1000000", absent=("sw",)),
+    _cli(
+        "sweep --seeds 0-99999999999 --dry-run --out sw",
+        "--seeds lists more than 100000 values",
+        absent=("sw",),
+    ),
+    _cli(
+        "sweep --evaders 1-90000 --herders 1-90000 --dry-run --out sw",
+        "the sweep's lists make 24300000000 runs, more than 1000000",
+        absent=("sw",),
+    ),
     _cli("run --scenario /dev/zero", "cannot read scenario file /dev/zero: not a regular file"),
     _cli("run --set physics.substeps=100000000", "physics.substeps must be <= 1000"),
     _cli("run --record-every 18446744073709551616", "must be a whole number from 1 to 1e+09"),
     _cli("run --video v.mp4 --size 30000x30000", "--size must be at most 7680x4320"),
     _cli("run --video v.mp4 --fps 1e300", "--fps must be <= 1000"),
-    _cli(f"{_RUN} --video v.mp4 --speed 1e-300 --out out", "the video would have 1e+301 frames (--speed 1e-300, --fps 25, 0.4 s)",
-         absent=("out", "*.mp4", ".*.mp4")),
-    BadInput("scenario file", "run --scenario big.toml", "is 2000000 bytes, more than the 1048576",
-             files=(("big.toml", "#" * 2_000_000),)),
+    _cli(
+        f"{_RUN} --video v.mp4 --speed 1e-300 --out out",
+        "the video would have 1e+301 frames (--speed 1e-300, --fps 25, 0.4 s)",
+        absent=("out", "*.mp4", ".*.mp4"),
+    ),
+    BadInput(
+        "scenario file",
+        "run --scenario big.toml",
+        "is 2000000 bytes, more than the 1048576",
+        files=(("big.toml", "#" * 2_000_000),),
+    ),
     _cli("run --set herd.model=" + "x" * 20000, "the value is 20000 characters long"),
     # -- exit codes and silent wrong results
     _cli("run --out ''", "output folder path is empty"),
@@ -565,134 +722,322 @@ CASES: tuple[BadInput, ...] = (
     _cli("run --set 'herd.count=3\nseed=5'", "--set herd.count: the value must be one line"),
     _cli("run --set 'herd.model=mix\tx'", "--set herd.model: the value must be one line"),
     _cli("run --set 'herd\n.count=3'", "--set key 'herd\\n.count' holds a line break"),
-    _fs(f"run {_TINY} --json --out out", "cannot write to standard output: No space left on device",
-        fault="stdout on a full disk"),
-    _fs(f"sweep {_TINY} --models inverse --herders 3,4 --seeds 0-5 --out sw", "",
-        code=141, fault="stdout closed early"),
-    _cli(f"sweep {_TINY} --executor dask --scheduler 'not an address' --out sw",
-         "cannot reach the Dask scheduler not an address"),
-    BadInput("scenario file", "run --scenario fifo.toml",
-             "cannot read scenario file fifo.toml: not a regular file", files=(("fifo.toml", _FIFO),)),
-    _api("Scenario.from_dict({1: 2})", lambda: Scenario.from_dict({1: 2}),
-         "scenario: keys must be strings, got 1"),
-    _api('Scenario.from_dict({"herd": {(1, 2): 3}})', lambda: Scenario.from_dict({"herd": {(1, 2): 3}}),
-         "keys of [herd] must be strings, got (1, 2)"),
-    _api('Scenario().replace({("herd", "count"): 3})',
-         lambda: Scenario().replace({("herd", "count"): 3}), "keys must be strings"),
+    _fs(
+        f"run {_TINY} --json --out out",
+        "cannot write to standard output: No space left on device",
+        fault="stdout on a full disk",
+    ),
+    _fs(
+        f"sweep {_TINY} --models inverse --herders 3,4 --seeds 0-5 --out sw",
+        "",
+        code=141,
+        fault="stdout closed early",
+    ),
+    _cli(
+        f"sweep {_TINY} --executor dask --scheduler 'not an address' --out sw",
+        "cannot reach the Dask scheduler not an address",
+    ),
+    BadInput(
+        "scenario file",
+        "run --scenario fifo.toml",
+        "cannot read scenario file fifo.toml: not a regular file",
+        files=(("fifo.toml", _FIFO),),
+    ),
+    _api(
+        "Scenario.from_dict({1: 2})",
+        lambda: Scenario.from_dict({1: 2}),
+        "scenario: keys must be strings, got 1",
+    ),
+    _api(
+        'Scenario.from_dict({"herd": {(1, 2): 3}})',
+        lambda: Scenario.from_dict({"herd": {(1, 2): 3}}),
+        "keys of [herd] must be strings, got (1, 2)",
+    ),
+    _api(
+        'Scenario().replace({("herd", "count"): 3})',
+        lambda: Scenario().replace({("herd", "count"): 3}),
+        "keys must be strings",
+    ),
     # -- messages
     _toml(b"\xef\xbb\xbfseed = 1\n", "s.toml: starts with a UTF-8 byte-order mark (BOM)"),
     _toml('"herd.count" = 3\n', "key 'herd.count' is quoted, so its dot does not make a section"),
-    _fs(f"{_RUN} --out loop", "cannot create output folder loop: it is a symbolic link: Too many "
-        "levels of symbolic links", files=(("loop", _LOOP),)),
-    _fs(f"{_RUN} --out out --video v.mp4 --codec mp4v", "OpenCV cannot write an mp4v video of 1280x720 at 25 "
+    _fs(
+        f"{_RUN} --out loop",
+        "cannot create output folder loop: it is a symbolic link: Too many levels of symbolic links",
+        files=(("loop", _LOOP),),
+    ),
+    _fs(
+        f"{_RUN} --out out --video v.mp4 --codec mp4v",
+        "OpenCV cannot write an mp4v video of 1280x720 at 25 "
         "fps to v.mp4; check --size and --fps; the run's results are saved in out/",
-        fault="OpenCV refuses the video", absent=("*.mp4", ".*.mp4")),
+        fault="OpenCV refuses the video",
+        absent=("*.mp4", ".*.mp4"),
+    ),
     # -- files left behind or mismatched
-    _fs(f"{_RUN} --no-trajectory --out out", "", code=0,
-        files=(("out/trajectory.npz", _npz(t=[0.0])),), absent=("out/trajectory.npz",)),
-    _fs(f"{_RUN} --out out", "", code=0,
+    _fs(
+        f"{_RUN} --no-trajectory --out out",
+        "",
+        code=0,
+        files=(("out/trajectory.npz", _npz(t=[0.0])),),
+        absent=("out/trajectory.npz",),
+    ),
+    _fs(
+        f"{_RUN} --out out",
+        "",
+        code=0,
         files=(("out/.metrics.json.k1ll3d.tmp", "{"), ("out/.trajectory.npz.k1ll3d.tmp", "PK")),
-        absent=("out/.*.tmp",)),
-    _fs(f"{_RUN} --out out", "No space left on device; metrics.json was saved without it",
-        fault="disk full for the trajectory", files=(("out/trajectory.npz", _npz(t=[0.0])),),
-        absent=("out/trajectory.npz",)),
+        absent=("out/.*.tmp",),
+    ),
+    _fs(
+        f"{_RUN} --out out",
+        "No space left on device; metrics.json was saved without it",
+        fault="disk full for the trajectory",
+        files=(("out/trajectory.npz", _npz(t=[0.0])),),
+        absent=("out/trajectory.npz",),
+    ),
     # -- damaged or foreign saved runs
-    _run(_RENDER, "evaders.npy is damaged (or its .npy header is bad): Bad CRC-32",
-         _saved("a saved run with one byte of evaders.npy inverted",
-                lambda: _flip_byte(_saved_run()[0], "evaders.npy", 300))),
-    _run(_RENDER, "damaged archive: Bad magic number for file header",
-         _saved("a saved run whose evaders.npy local header is overwritten", _bad_local_header)),
-    _run(_RENDER, "evaders.npy is damaged (or its .npy header is bad): Error -3",
-         _saved("a deflated saved run with one byte of evaders.npy's stream inverted",
-                _bad_deflate)),
-    _run(_RENDER, "evaders.npy claims 160000000000 bytes of data, but the archive holds",
-         _saved("a saved run whose evaders.npy header claims 100000 x 100000 x 2 floats (149 GiB)",
-                _huge_header)),
-    _run(_RENDER, "cannot read trajectory.npz: not an .npz archive",
-         _saved("the first 100 bytes of a saved run", lambda: _saved_run()[0][:100])),
-    _run(_RENDER, "damaged archive",
-         _saved("a saved run cut to half its length",
-                lambda: _saved_run()[0][:len(_saved_run()[0]) // 2] + _saved_run()[0][-200:])),
-    _run(_RENDER, "evaders has shape [11, 3, 2], expected [11, 5, 2] (K x m x 2)",
-         _saved("evaders of 3 evaders, scenario of 5", lambda: _changed("evaders", lambda a: a[:, :3]))),
-    _run(_RENDER, "evaders has dtype int64, expected floats",
-         _saved("evaders as integers", lambda: _changed("evaders", lambda a: a.astype(np.int64)))),
-    _run(_RENDER, "t has shape [11, 1], expected [K]",
-         _saved("t of shape (11, 1)", lambda: _changed("t", lambda a: a[:, None]))),
-    _run(_RENDER, "hull_offsets has shape [5], expected [12] (K1)",
-         _saved("hull_offsets of 5 entries", lambda: _changed("hull_offsets", lambda a: a[:5]))),
-    _run(_RENDER, "t must be finite and non-decreasing",
-         _saved("a NaN time", lambda: _changed("t", lambda a: _set_item(a, 3, nan)))),
-    _run(_RENDER, "t must be finite and non-decreasing",
-         _saved("times that go back", lambda: _changed("t", lambda a: a[::-1].copy()))),
-    _run(_RENDER, "evaders holds NaN or infinite values",
-         _saved("an infinite evader position",
-                lambda: _changed("evaders", lambda a: _set_item(a, (2, 1, 0), inf)))),
-    _run(_RENDER, "herders holds NaN or infinite values",
-         _saved("a NaN herder position",
-                lambda: _changed("herders", lambda a: _set_item(a, (0, 0, 1), nan)))),
-    _run(_RENDER, "controlled must be -1 or an evader index below 5",
-         _saved("a controlled evader index 99",
-                lambda: _changed("controlled", lambda a: _set_item(a, (0, 0), 99)))),
-    _run(_RENDER, "hull_vertices must be evader indices below 5",
-         _saved("a hull vertex -7", lambda: _changed("hull_vertices", lambda a: _set_item(a, 0, -7)))),
-    _run(_RENDER, "evader_models must be 0 (Inverse) or 1 (Exponential)",
-         _saved("an evader model 7", lambda: _changed("evader_models", lambda a: _set_item(a, 0, 7)))),
-    _run(_RENDER, "scenario: not valid JSON",
-         _saved("a scenario member that is not JSON", lambda: _changed("scenario", lambda a: "{not json"))),
-    _run(_RENDER, "scenario: nested more than 32 levels deep",
-         _saved("a scenario member nested 100,000 deep", lambda: _changed("scenario", lambda a: _DEEP))),
-    _run(_RENDER, "scenario: expected a table of parameters",
-         _saved("a scenario member that is a JSON list", lambda: _changed("scenario", lambda a: "[1]"))),
-    _run(_RENDER, "scenario: unknown key 'herd.cuont'",
-         _saved("a scenario member with a misspelt key",
-                lambda: _changed("scenario", lambda a: '{"herd": {"cuont": 5}}'))),
-    _run(_RENDER, "scenario has dtype float64, expected a string",
-         _saved("a scenario member that is a number", lambda: _changed("scenario", lambda a: 1.5))),
-    _run(_RENDER, "scenario.npy holds Python objects, which are not loaded",
-         _saved("a scenario member that is a pickled object",
-                lambda: _members_with("scenario.npy", _pickled()))),
-    _run(_RENDER, "metrics.json: expected a JSON object, got list", _GOOD,
-         _metrics("a JSON list", lambda: "[1, 2]")),
-    _run(_RENDER, "metrics.json: nested more than 32 levels deep", _GOOD,
-         _metrics("nested 100,000 deep", lambda: _DEEP)),
-    _run(_RENDER, "metrics.json: not valid JSON: NaN is not JSON", _GOOD,
-         _metrics('{"L_mu": NaN}', lambda: '{"L_mu": NaN}')),
-    _run(_RENDER, "metrics.json and trajectory.npz are not from the same run", _GOOD,
-         _metrics("another run's (seed 7)", lambda: _foreign(scenario={"seed": 7}))),
-    _run("render . --video v.mp4 --speed 1e-300", "the video would have 1e+301 frames (--speed 1e-300, --fps 25, 0.4 s)", _GOOD,
-         absent=("*.mp4", ".*.mp4")),
-    _run(f"sweep {_TINY} --models inverse --herders 4 --out .",
-         "", ("inverse_m5_n4_seed0_kinematic/metrics.json",
-              Derived("nested 100,000 deep", lambda p: p.write_text(_DEEP))),
-         code=1, absent=(".*.tmp-*",)),
-    _run("report . --out r.html", "metrics.json: expected a JSON object, got list",
-         _metrics("a JSON list", lambda: "[1, 2]"), absent=("r.html", ".*.tmp")),
-    _run("report . --out r.html", "metrics.json: nested more than 32 levels deep",
-         _metrics("nested 100,000 deep", lambda: _DEEP), absent=("r.html", ".*.tmp")),
-    _run("report . --out r.html", "metrics.json holds no scenario",
-         _metrics("a run without its scenario", lambda: _foreign(scenario=None)),
-         absent=("r.html", ".*.tmp")),
+    _run(
+        _RENDER,
+        "evaders.npy is damaged (or its .npy header is bad): Bad CRC-32",
+        _saved(
+            "a saved run with one byte of evaders.npy inverted",
+            lambda: _flip_byte(_saved_run()[0], "evaders.npy", 300),
+        ),
+    ),
+    _run(
+        _RENDER,
+        "damaged archive: Bad magic number for file header",
+        _saved("a saved run whose evaders.npy local header is overwritten", _bad_local_header),
+    ),
+    _run(
+        _RENDER,
+        "evaders.npy is damaged (or its .npy header is bad): Error -3",
+        _saved("a deflated saved run with one byte of evaders.npy's stream inverted", _bad_deflate),
+    ),
+    _run(
+        _RENDER,
+        "evaders.npy claims 160000000000 bytes of data, but the archive holds",
+        _saved(
+            "a saved run whose evaders.npy header claims 100000 x 100000 x 2 floats (149 GiB)",
+            _huge_header,
+        ),
+    ),
+    _run(
+        _RENDER,
+        "cannot read trajectory.npz: not an .npz archive",
+        _saved("the first 100 bytes of a saved run", lambda: _saved_run()[0][:100]),
+    ),
+    _run(
+        _RENDER,
+        "damaged archive",
+        _saved(
+            "a saved run cut to half its length",
+            lambda: _saved_run()[0][: len(_saved_run()[0]) // 2] + _saved_run()[0][-200:],
+        ),
+    ),
+    _run(
+        _RENDER,
+        "evaders has shape [11, 3, 2], expected [11, 5, 2] (K x m x 2)",
+        _saved("evaders of 3 evaders, scenario of 5", lambda: _changed("evaders", lambda a: a[:, :3])),
+    ),
+    _run(
+        _RENDER,
+        "evaders has dtype int64, expected floats",
+        _saved("evaders as integers", lambda: _changed("evaders", lambda a: a.astype(np.int64))),
+    ),
+    _run(
+        _RENDER,
+        "t has shape [11, 1], expected [K]",
+        _saved("t of shape (11, 1)", lambda: _changed("t", lambda a: a[:, None])),
+    ),
+    _run(
+        _RENDER,
+        "hull_offsets has shape [5], expected [12] (K1)",
+        _saved("hull_offsets of 5 entries", lambda: _changed("hull_offsets", lambda a: a[:5])),
+    ),
+    _run(
+        _RENDER,
+        "t must be finite and non-decreasing",
+        _saved("a NaN time", lambda: _changed("t", lambda a: _set_item(a, 3, nan))),
+    ),
+    _run(
+        _RENDER,
+        "t must be finite and non-decreasing",
+        _saved("times that go back", lambda: _changed("t", lambda a: a[::-1].copy())),
+    ),
+    _run(
+        _RENDER,
+        "evaders holds NaN or infinite values",
+        _saved(
+            "an infinite evader position",
+            lambda: _changed("evaders", lambda a: _set_item(a, (2, 1, 0), inf)),
+        ),
+    ),
+    _run(
+        _RENDER,
+        "herders holds NaN or infinite values",
+        _saved(
+            "a NaN herder position",
+            lambda: _changed("herders", lambda a: _set_item(a, (0, 0, 1), nan)),
+        ),
+    ),
+    _run(
+        _RENDER,
+        "controlled must be -1 or an evader index below 5",
+        _saved(
+            "a controlled evader index 99",
+            lambda: _changed("controlled", lambda a: _set_item(a, (0, 0), 99)),
+        ),
+    ),
+    _run(
+        _RENDER,
+        "hull_vertices must be evader indices below 5",
+        _saved("a hull vertex -7", lambda: _changed("hull_vertices", lambda a: _set_item(a, 0, -7))),
+    ),
+    _run(
+        _RENDER,
+        "evader_models must be 0 (Inverse) or 1 (Exponential)",
+        _saved("an evader model 7", lambda: _changed("evader_models", lambda a: _set_item(a, 0, 7))),
+    ),
+    _run(
+        _RENDER,
+        "scenario: not valid JSON",
+        _saved(
+            "a scenario member that is not JSON",
+            lambda: _changed("scenario", lambda a: "{not json"),
+        ),
+    ),
+    _run(
+        _RENDER,
+        "scenario: nested more than 32 levels deep",
+        _saved("a scenario member nested 100,000 deep", lambda: _changed("scenario", lambda a: _DEEP)),
+    ),
+    _run(
+        _RENDER,
+        "scenario: expected a table of parameters",
+        _saved("a scenario member that is a JSON list", lambda: _changed("scenario", lambda a: "[1]")),
+    ),
+    _run(
+        _RENDER,
+        "scenario: unknown key 'herd.cuont'",
+        _saved(
+            "a scenario member with a misspelt key",
+            lambda: _changed("scenario", lambda a: '{"herd": {"cuont": 5}}'),
+        ),
+    ),
+    _run(
+        _RENDER,
+        "scenario has dtype float64, expected a string",
+        _saved("a scenario member that is a number", lambda: _changed("scenario", lambda a: 1.5)),
+    ),
+    _run(
+        _RENDER,
+        "scenario.npy holds Python objects, which are not loaded",
+        _saved(
+            "a scenario member that is a pickled object",
+            lambda: _members_with("scenario.npy", _pickled()),
+        ),
+    ),
+    _run(
+        _RENDER,
+        "metrics.json: expected a JSON object, got list",
+        _GOOD,
+        _metrics("a JSON list", lambda: "[1, 2]"),
+    ),
+    _run(
+        _RENDER,
+        "metrics.json: nested more than 32 levels deep",
+        _GOOD,
+        _metrics("nested 100,000 deep", lambda: _DEEP),
+    ),
+    _run(
+        _RENDER,
+        "metrics.json: not valid JSON: NaN is not JSON",
+        _GOOD,
+        _metrics('{"L_mu": NaN}', lambda: '{"L_mu": NaN}'),
+    ),
+    _run(
+        _RENDER,
+        "metrics.json and trajectory.npz are not from the same run",
+        _GOOD,
+        _metrics("another run's (seed 7)", lambda: _foreign(scenario={"seed": 7})),
+    ),
+    _run(
+        "render . --video v.mp4 --speed 1e-300",
+        "the video would have 1e+301 frames (--speed 1e-300, --fps 25, 0.4 s)",
+        _GOOD,
+        absent=("*.mp4", ".*.mp4"),
+    ),
+    _run(
+        f"sweep {_TINY} --models inverse --herders 4 --out .",
+        "",
+        (
+            "inverse_m5_n4_seed0_kinematic/metrics.json",
+            Derived("nested 100,000 deep", lambda p: p.write_text(_DEEP)),
+        ),
+        code=1,
+        absent=(".*.tmp-*",),
+    ),
+    _run(
+        "report . --out r.html",
+        "metrics.json: expected a JSON object, got list",
+        _metrics("a JSON list", lambda: "[1, 2]"),
+        absent=("r.html", ".*.tmp"),
+    ),
+    _run(
+        "report . --out r.html",
+        "metrics.json: nested more than 32 levels deep",
+        _metrics("nested 100,000 deep", lambda: _DEEP),
+        absent=("r.html", ".*.tmp"),
+    ),
+    _run(
+        "report . --out r.html",
+        "metrics.json holds no scenario",
+        _metrics("a run without its scenario", lambda: _foreign(scenario=None)),
+        absent=("r.html", ".*.tmp"),
+    ),
     # -- physherd table on odd folders
-    _run("table .", "no complete runs (metrics.json) under . (1 left out; first: "
-         "metrics.json: no scenario)", _metrics("a run without its scenario",
-                                                lambda: _foreign(scenario=None))),
-    _run("table .", "metrics.json: scenario: expected a table of parameters",
-         _metrics("a run whose scenario is a string", lambda: _foreign(scenario="inverse"))),
-    _run("table .", "metrics.json: L_mu_paper is undefined (no instant in the metrics window)",
-         _metrics("a run with L_mu_paper null", lambda: _foreign(L_mu_paper=None))),
-    _run("table .", "metrics.json: L_sigma_paper must be a finite number, got 'a lot'",
-         _metrics("a run with a string L_sigma_paper", lambda: _foreign(L_sigma_paper="a lot"))),
-    _run("table .", "metrics.json: not a JSON object",
-         _metrics("a JSON list", lambda: "[]")),
-    _run("table .", "metrics.json: nested more than 32 levels deep",
-         _metrics("nested 100,000 deep", lambda: _DEEP)),
-    _run("table . --format csv", "metrics.json: scenario: backend must be one of physics, kinematic",
-         _metrics("a run whose backend is a spreadsheet formula",
-                  lambda: _foreign(scenario={"backend": "=HYPERLINK(\"http://x\")"}))),
-    _run("table .", "1 of 1 runs do not last the paper's 400 s (1 of 0.4 s); 1 runs end before the reference's switch", _GOOD,
-         ("metrics.json", Derived("the saved run's", lambda p: p.write_text(_saved_run()[1]))),
-         code=0),
+    _run(
+        "table .",
+        "no complete runs (metrics.json) under . (1 left out; first: metrics.json: no scenario)",
+        _metrics("a run without its scenario", lambda: _foreign(scenario=None)),
+    ),
+    _run(
+        "table .",
+        "metrics.json: scenario: expected a table of parameters",
+        _metrics("a run whose scenario is a string", lambda: _foreign(scenario="inverse")),
+    ),
+    _run(
+        "table .",
+        "metrics.json: L_mu_paper is undefined (no instant in the metrics window)",
+        _metrics("a run with L_mu_paper null", lambda: _foreign(L_mu_paper=None)),
+    ),
+    _run(
+        "table .",
+        "metrics.json: L_sigma_paper must be a finite number, got 'a lot'",
+        _metrics("a run with a string L_sigma_paper", lambda: _foreign(L_sigma_paper="a lot")),
+    ),
+    _run("table .", "metrics.json: not a JSON object", _metrics("a JSON list", lambda: "[]")),
+    _run(
+        "table .",
+        "metrics.json: nested more than 32 levels deep",
+        _metrics("nested 100,000 deep", lambda: _DEEP),
+    ),
+    _run(
+        "table . --format csv",
+        "metrics.json: scenario: backend must be one of physics, kinematic",
+        _metrics(
+            "a run whose backend is a spreadsheet formula",
+            lambda: _foreign(scenario={"backend": '=HYPERLINK("http://x")'}),
+        ),
+    ),
+    _run(
+        "table .",
+        "1 of 1 runs do not last the paper's 400 s (1 of 0.4 s); 1 runs end before the reference's switch",
+        _GOOD,
+        ("metrics.json", Derived("the saved run's", lambda p: p.write_text(_saved_run()[1]))),
+        code=0,
+    ),
 )
 
 
@@ -713,8 +1058,7 @@ def setup_files(case: BadInput, workdir: Path) -> None:
 
 def leftovers(case: BadInput, workdir: Path) -> list[str]:
     """The files of ``case.absent`` that exist in ``workdir`` after the case ran."""
-    return sorted(str(p.relative_to(workdir)) for pattern in case.absent
-                  for p in workdir.glob(pattern))
+    return sorted(str(p.relative_to(workdir)) for pattern in case.absent for p in workdir.glob(pattern))
 
 
 def run_case(case: BadInput, workdir: Path) -> tuple[int | str, str]:

@@ -35,15 +35,21 @@ def chromium() -> str:
     pytest.skip("headless Chromium not installed (apt-get install chromium)")
 
 
-_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--mute-audio", "--no-first-run",
-          "--autoplay-policy=no-user-gesture-required", "--hide-scrollbars"]
+_FLAGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--mute-audio",
+    "--no-first-run",
+    "--autoplay-policy=no-user-gesture-required",
+    "--hide-scrollbars",
+]
 
 
 def dump_dom(url: str, budget_ms: int = 5000, timeout: float = 90.0) -> str:
     """The DOM of ``url`` after ``budget_ms`` of virtual time."""
     cmd = [chromium(), *_FLAGS, f"--virtual-time-budget={budget_ms}", "--dump-dom", url]
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout,
-                          check=False).stdout
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, check=False).stdout
 
 
 class _Pipe:
@@ -59,18 +65,31 @@ class _Pipe:
             os.dup2(b, 4)
 
         self.proc = subprocess.Popen(
-            [chromium(), *_FLAGS, f"--window-size={size[0]},{size[1]}",
-             "--remote-debugging-pipe", "about:blank"],
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, close_fds=False,
-            preexec_fn=child_fds)
+            [
+                chromium(),
+                *_FLAGS,
+                f"--window-size={size[0]},{size[1]}",
+                "--remote-debugging-pipe",
+                "about:blank",
+            ],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            close_fds=False,
+            preexec_fn=child_fds,
+        )
         os.close(to_r)
         os.close(from_w)
         self.buf = b""
         self.events: list[dict] = []
         self.next_id = 0
 
-    def send(self, method: str, params: dict | None = None, session: str | None = None,
-             timeout: float = 60.0) -> dict:
+    def send(
+        self,
+        method: str,
+        params: dict | None = None,
+        session: str | None = None,
+        timeout: float = 60.0,
+    ) -> dict:
         self.next_id += 1
         msg = {"id": self.next_id, "method": method, "params": params or {}}
         if session:
@@ -108,8 +127,10 @@ def _errors(events: list[dict]) -> list[str]:
     for ev in events:
         p = ev.get("params", {})
         if ev["method"] == "Runtime.exceptionThrown":
-            out.append(p["exceptionDetails"].get("exception", {}).get("description")
-                       or p["exceptionDetails"].get("text", "exception"))
+            out.append(
+                p["exceptionDetails"].get("exception", {}).get("description")
+                or p["exceptionDetails"].get("text", "exception")
+            )
         elif ev["method"] == "Runtime.consoleAPICalled" and p.get("type") == "error":
             out.append(" ".join(str(a.get("value", a.get("description"))) for a in p["args"]))
         elif ev["method"] == "Log.entryAdded" and p["entry"].get("level") == "error":
@@ -117,8 +138,12 @@ def _errors(events: list[dict]) -> list[str]:
     return out
 
 
-def load_page(url: str, screenshot: Path | None = None, size: tuple[int, int] = (1400, 1000),
-              settle: float = 2.0) -> list[str]:
+def load_page(
+    url: str,
+    screenshot: Path | None = None,
+    size: tuple[int, int] = (1400, 1000),
+    settle: float = 2.0,
+) -> list[str]:
     """Load ``url``; returns its console errors, uncaught exceptions and failed loads.
 
     With ``screenshot``, writes a PNG of the whole page there.
@@ -126,8 +151,7 @@ def load_page(url: str, screenshot: Path | None = None, size: tuple[int, int] = 
     pipe = _Pipe(size)
     try:
         target = pipe.send("Target.createTarget", {"url": "about:blank"})["targetId"]
-        session = pipe.send("Target.attachToTarget", {"targetId": target,
-                                                      "flatten": True})["sessionId"]
+        session = pipe.send("Target.attachToTarget", {"targetId": target, "flatten": True})["sessionId"]
         for domain in ("Runtime", "Log", "Page"):
             pipe.send(f"{domain}.enable", session=session)
         pipe.send("Page.navigate", {"url": url}, session=session)
@@ -140,9 +164,11 @@ def load_page(url: str, screenshot: Path | None = None, size: tuple[int, int] = 
         while time.monotonic() < end:
             pipe.read(end - time.monotonic())
         if screenshot is not None:
-            shot = pipe.send("Page.captureScreenshot", {"format": "png",
-                                                        "captureBeyondViewport": True},
-                             session=session)
+            shot = pipe.send(
+                "Page.captureScreenshot",
+                {"format": "png", "captureBeyondViewport": True},
+                session=session,
+            )
             Path(screenshot).write_bytes(base64.b64decode(shot["data"]))
         return _errors(pipe.events)
     finally:

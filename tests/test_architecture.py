@@ -17,15 +17,24 @@ from physherd.registry import EVADER_MODELS, ROBOTS, WORLDS, section_parameters
 
 
 def test_controllers_imports_nothing_from_physherd():
-    code = ("import sys, controllers, controllers.gains, controllers.interface; "
-            "print(sorted(m for m in sys.modules if m.startswith('physherd')))")
+    code = (
+        "import sys, controllers, controllers.gains, controllers.interface; "
+        "print(sorted(m for m in sys.modules if m.startswith('physherd')))"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
 
 
 def test_public_api():
-    for name in ("Scenario", "Simulation", "run_scenario", "run_to_folder", "load_run",
-                 "ConfigError", "load_scenario"):
+    for name in (
+        "Scenario",
+        "Simulation",
+        "run_scenario",
+        "run_to_folder",
+        "load_run",
+        "ConfigError",
+        "load_scenario",
+    ):
         assert name in physherd.__all__ and hasattr(physherd, name)
 
 
@@ -42,7 +51,8 @@ def test_one_registry_per_kind_holds_the_built_ins():
 
 def _short(**overrides):
     s = Scenario(duration=2.0, backend="kinematic").replace(
-        {"herd.count": 25, "herders.count": 3, "herd.model": "mix", **overrides})
+        {"herd.count": 25, "herders.count": 3, "herd.model": "mix", **overrides}
+    )
     return s
 
 
@@ -100,10 +110,12 @@ def test_the_gain_condition_is_checked_by_the_library():
 
 
 def test_reset_sets_no_process_wide_thread_limit():
-    code = ("from threadpoolctl import threadpool_info; "
-            "from physherd import Scenario, Simulation; "
-            "before = [p['num_threads'] for p in threadpool_info()]; "
-            "Simulation(Scenario(duration=0.4, backend='kinematic')).reset(); "
-            "print(before == [p['num_threads'] for p in threadpool_info()])")
+    code = (
+        "from threadpoolctl import threadpool_info; "
+        "from physherd import Scenario, Simulation; "
+        "before = [p['num_threads'] for p in threadpool_info()]; "
+        "Simulation(Scenario(duration=0.4, backend='kinematic')).reset(); "
+        "print(before == [p['num_threads'] for p in threadpool_info()])"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "True"

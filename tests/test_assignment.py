@@ -37,13 +37,16 @@ def test_assignment_is_reproducible_by_seed(rng):
     assert np.array_equal(a.controlled, b.controlled) and np.array_equal(a.centres, b.centres)
 
 
-@pytest.mark.parametrize("x, expected", [
-    (np.array([[1.0, 2.0]]), 1),
-    (np.array([[0.0, 0.0], [1.0, 1.0]]), 2),
-    (np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0], [5.0, 5.0]]), 2),
-    (np.zeros((7, 2)), 1),
-    (np.array([[0.0, 0.0], [0.0, 0.0], [3.0, 0.0]]), 2),
-])
+@pytest.mark.parametrize(
+    "x, expected",
+    [
+        (np.array([[1.0, 2.0]]), 1),
+        (np.array([[0.0, 0.0], [1.0, 1.0]]), 2),
+        (np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0], [5.0, 5.0]]), 2),
+        (np.zeros((7, 2)), 1),
+        (np.array([[0.0, 0.0], [0.0, 0.0], [3.0, 0.0]]), 2),
+    ],
+)
 def test_degenerate_herds_do_not_crash(x, expected):
     hull = convex_hull_vertices(x)
     assert len(hull) == expected

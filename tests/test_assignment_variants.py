@@ -55,8 +55,9 @@ def test_scenario_selects_the_method_and_rejects_unknown():
 
 
 def test_consistent_runs_are_deterministic_and_differ_from_the_paper():
-    s = Scenario(duration=6.0, backend="kinematic").replace({"herd.count": 60, "herders.count": 3,
-                                        "controller.assignment": "consistent"})
+    s = Scenario(duration=6.0, backend="kinematic").replace(
+        {"herd.count": 60, "herders.count": 3, "controller.assignment": "consistent"}
+    )
     a, b = Simulation(s).run().metrics, Simulation(s).run().metrics
     assert a["L_mu"] == b["L_mu"] and a["L_sigma"] == b["L_sigma"]
     p = Simulation(s.replace({"controller.assignment": "paper"})).run().metrics
@@ -68,9 +69,9 @@ def test_hysteresis_keeps_a_nearly_furthest_controlled_evader():
     hull, labels, centres = np.arange(4), np.zeros(4, dtype=int), np.zeros((1, 2))
     furthest = np.array([0])
     ca = ConsistentAssignment(1)
-    ca.controlled_ = np.array([1])   # 0.95 of the furthest distance: kept
+    ca.controlled_ = np.array([1])  # 0.95 of the furthest distance: kept
     assert ca._keep_previous(hull, pts, labels, centres, furthest).tolist() == [1]
-    ca.controlled_ = np.array([2])   # 0.5 of it: Eq. 13's furthest vertex instead
+    ca.controlled_ = np.array([2])  # 0.5 of it: Eq. 13's furthest vertex instead
     assert ca._keep_previous(hull, pts, labels, centres, furthest).tolist() == [0]
     ca.controlled_, ca.hysteresis = np.array([1]), 1.0
     assert ca._keep_previous(hull, pts, labels, centres, furthest).tolist() == [0]

@@ -17,8 +17,9 @@ DOC = ROOT / "docs" / "reliability.md"
 
 
 def _table_script():
-    spec = importlib.util.spec_from_file_location("reliability_table",
-                                                  ROOT / "docs" / "scripts" / "reliability_table.py")
+    spec = importlib.util.spec_from_file_location(
+        "reliability_table", ROOT / "docs" / "scripts" / "reliability_table.py"
+    )
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module

@@ -189,12 +189,20 @@ def _trajectory(s: Scenario) -> dict[str, np.ndarray]:
     return rec.arrays()
 
 
-@pytest.mark.parametrize("kind,model,robot", list(itertools.product(
-    CONTROLLERS.names(), herd_models(), ROBOTS.names())))
+@pytest.mark.parametrize(
+    "kind,model,robot", list(itertools.product(CONTROLLERS.names(), herd_models(), ROBOTS.names()))
+)
 def test_every_controller_herd_and_robot_runs_and_repeats_bit_for_bit(kind, model, robot):
-    s = Scenario(duration=0.8, seed=3).replace({
-        "controller.kind": kind, "herd.model": model, "robot.model": robot,
-        "herd.count": 20, "herders.count": 2, "herd.noise": 0.1})
+    s = Scenario(duration=0.8, seed=3).replace(
+        {
+            "controller.kind": kind,
+            "herd.model": model,
+            "robot.model": robot,
+            "herd.count": 20,
+            "herders.count": 2,
+            "herd.noise": 0.1,
+        }
+    )
     a, b = _trajectory(s), _trajectory(s)
     assert len(a["t"]) == s.steps + 1
     for key in a:
@@ -205,16 +213,24 @@ def test_every_controller_herd_and_robot_runs_and_repeats_bit_for_bit(kind, mode
 
 def _fake_run(kind: str, seed: int, chi: float, goal_time: float | None) -> dict:
     s = Scenario(seed=seed).replace({"controller.kind": kind})
-    return {"scenario": s.to_dict(), "chi_final": chi, "goal_time": goal_time,
-            "path_length": 100.0 if kind == "sector" else 50.0}
+    return {
+        "scenario": s.to_dict(),
+        "chi_final": chi,
+        "goal_time": goal_time,
+        "path_length": 100.0 if kind == "sector" else 50.0,
+    }
 
 
 def test_task_table_colours_by_the_chosen_metric(tmp_path):
     from physherd.cli import main
     from physherd.task_table import task_table
 
-    runs = [_fake_run("sector", 0, 0.96, 10.0), _fake_run("sector", 1, 0.86, None),
-            _fake_run("strombom", 0, 0.2, None), _fake_run("strombom", 1, 0.4, None)]
+    runs = [
+        _fake_run("sector", 0, 0.96, 10.0),
+        _fake_run("sector", 1, 0.86, None),
+        _fake_run("strombom", 0, 0.2, None),
+        _fake_run("strombom", 1, 0.4, None),
+    ]
     chi = task_table(runs, "chi_final")
     assert "🟢 0.91 ± 0.071" in chi and "🔴 0.3 ± 0.14" in chi  # means 0.91 and 0.3
     goal = task_table(runs, "goal_time")

@@ -8,22 +8,53 @@ import pytest
 from physherd.bench import STAGES, TimedHerd, _Loop, bench
 from physherd.cli import main
 from physherd.recorder import Recorder
-from physherd.scenario import HerdSpec, HerderSpec, Scenario
+from physherd.scenario import HerderSpec, HerdSpec, Scenario
 from physherd.simulation import Simulation
 
-RESULT_KEYS = {"backend", "evaders", "herders", "model", "controller", "kmeans", "steps", "warmup", "median_step_ms",
-               "mean_step_ms", "median_step_cpu_ms", "p10_step_ms", "p90_step_ms", "stages_ms", "stage_share",
-               "steps_per_second", "realtime_factor", "peak_traced_bytes", "max_rss_bytes"}
+RESULT_KEYS = {
+    "backend",
+    "evaders",
+    "herders",
+    "model",
+    "controller",
+    "kmeans",
+    "steps",
+    "warmup",
+    "median_step_ms",
+    "mean_step_ms",
+    "median_step_cpu_ms",
+    "p10_step_ms",
+    "p90_step_ms",
+    "stages_ms",
+    "stage_share",
+    "steps_per_second",
+    "realtime_factor",
+    "peak_traced_bytes",
+    "max_rss_bytes",
+}
 
 
 def small(m=30, n=3, **kw):
-    return Scenario(duration=2.0, herd=HerdSpec(model="mix", count=m),
-                    herders=HerderSpec(count=n), **kw)
+    return Scenario(duration=2.0, herd=HerdSpec(model="mix", count=m), herders=HerderSpec(count=n), **kw)
 
 
 def test_bench_json_structure(capsys):
-    code = main(["bench", "--backend", "kinematic", "--evaders", "12,20", "--herders", "3",
-                 "--steps", "4", "--warmup", "2", "--json"])
+    code = main(
+        [
+            "bench",
+            "--backend",
+            "kinematic",
+            "--evaders",
+            "12,20",
+            "--herders",
+            "3",
+            "--steps",
+            "4",
+            "--warmup",
+            "2",
+            "--json",
+        ]
+    )
     assert code == 0
     out = json.loads(capsys.readouterr().out)
     assert {"machine", "backend", "steps", "warmup", "threads", "memory", "results"} <= set(out)
@@ -40,17 +71,24 @@ def test_bench_json_structure(capsys):
 
 
 def test_bench_table_lists_every_size(capsys):
-    assert main(["bench", "--evaders", "10", "--herders", "2,3", "--steps", "2",
-                 "--warmup", "0"]) == 0
+    assert main(["bench", "--evaders", "10", "--herders", "2,3", "--steps", "2", "--warmup", "0"]) == 0
     lines = capsys.readouterr().out.splitlines()
     rows = [ln.split() for ln in lines if ln.strip() and ln.split()[0] == "10"]
     assert [r[1] for r in rows] == ["2", "3"] and all(len(r) == 5 + len(STAGES) - 1 + 3 for r in rows)
     assert all(r[-1] == "numpy" for r in rows)  # the repulsion backend that ran
 
 
-@pytest.mark.parametrize("argv", [["--evaders", "0"], ["--evaders", "a,b"], ["--steps", "0"],
-                                  ["--herders", "-1"], ["--record-every", "0"],
-                                  ["--set", "herd.std=-1"]])
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["--evaders", "0"],
+        ["--evaders", "a,b"],
+        ["--steps", "0"],
+        ["--herders", "-1"],
+        ["--record-every", "0"],
+        ["--set", "herd.std=-1"],
+    ],
+)
 def test_bench_bad_input_exits_2(argv, capsys):
     with pytest.raises(SystemExit) as exc:
         code = main(["bench", *argv])
@@ -71,7 +109,7 @@ def test_bench_loop_reproduces_simulation_run():
     ref = rec.arrays()
     got = loop.recorder.arrays()
     for key in ("evaders", "herders", "herder_velocity", "controlled", "centres"):
-        np.testing.assert_array_equal(got[key], ref[key][:s.steps], err_msg=key)
+        np.testing.assert_array_equal(got[key], ref[key][: s.steps], err_msg=key)
     np.testing.assert_array_equal(loop.sim.observation.evaders, ref["evaders"][s.steps])
 
 

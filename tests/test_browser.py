@@ -25,8 +25,25 @@ def probe_video(folder, name):
 def test_default_video_plays_in_chromium(tmp_path, monkeypatch):
     # the README's command, no codec flag: H.264 by default
     monkeypatch.chdir(tmp_path)
-    assert main(["run", "--model", "inverse", "--evaders", "50", "--herders", "4",
-                 "--duration", "60", "--video", "v.mp4", "--quiet"]) == 0
+    assert (
+        main(
+            [
+                "run",
+                "--model",
+                "inverse",
+                "--evaders",
+                "50",
+                "--herders",
+                "4",
+                "--duration",
+                "60",
+                "--video",
+                "v.mp4",
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     seen = probe_video(tmp_path, "v.mp4")
     print("chromium saw", seen)
     frames = frame_count(60.0, 10.0, 25.0)
@@ -39,8 +56,28 @@ def test_default_video_plays_in_chromium(tmp_path, monkeypatch):
 
 def test_mp4v_video_does_not_play_in_chromium(tmp_path):
     # why mp4v is not the default: the browser refuses it (MEDIA_ERR_SRC_NOT_SUPPORTED = 4)
-    assert main(["run", "--evaders", "20", "--herders", "3", "--backend", "kinematic",
-                 "--duration", "4", "--out", str(tmp_path / "r"), "--quiet",
-                 "--video", str(tmp_path / "m.mp4"), "--codec", "mp4v"]) == 0
+    assert (
+        main(
+            [
+                "run",
+                "--evaders",
+                "20",
+                "--herders",
+                "3",
+                "--backend",
+                "kinematic",
+                "--duration",
+                "4",
+                "--out",
+                str(tmp_path / "r"),
+                "--quiet",
+                "--video",
+                str(tmp_path / "m.mp4"),
+                "--codec",
+                "mp4v",
+            ]
+        )
+        == 0
+    )
     seen = probe_video(tmp_path, "m.mp4")
     assert seen == {"error": 4}

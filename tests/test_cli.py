@@ -19,12 +19,40 @@ def run_cli(*args):
 
 def test_run_writes_metrics_and_trajectory(tmp_path, capsys):
     out = tmp_path / "r"
-    code = main(["run", "--model", "mix", "--evaders", "20", "--herders", "3", "--seed", "1",
-                 "--backend", "kinematic", "--duration", "8", "--out", str(out)])
+    code = main(
+        [
+            "run",
+            "--model",
+            "mix",
+            "--evaders",
+            "20",
+            "--herders",
+            "3",
+            "--seed",
+            "1",
+            "--backend",
+            "kinematic",
+            "--duration",
+            "8",
+            "--out",
+            str(out),
+        ]
+    )
     assert code == 0
     m = json.loads((out / "metrics.json").read_text())
-    for key in ("L_mu", "L_sigma", "L_mu_paper", "L_sigma_paper", "success", "escaped",
-                "max_herder_speed", "max_evader_speed", "steps", "wall_seconds", "window"):
+    for key in (
+        "L_mu",
+        "L_sigma",
+        "L_mu_paper",
+        "L_sigma_paper",
+        "success",
+        "escaped",
+        "max_herder_speed",
+        "max_evader_speed",
+        "steps",
+        "wall_seconds",
+        "window",
+    ):
         assert key in m
     assert m["steps"] == 200 and m["window"] == [3.2, 8.0] and m["complete"] is True
     assert m["scenario"]["herd"]["model"] == "mix"
@@ -38,27 +66,46 @@ def test_run_writes_metrics_and_trajectory(tmp_path, capsys):
 
 def test_scenario_file_and_set(tmp_path):
     f = tmp_path / "s.toml"
-    f.write_text('duration = 2.0\n[herd]\ncount = 12\n')
+    f.write_text("duration = 2.0\n[herd]\ncount = 12\n")
     out = tmp_path / "r"
-    assert main(["run", "--scenario", str(f), "--set", "herd.std=3", "--herders", "3",
-                 "--out", str(out), "--quiet", "--no-trajectory"]) == 0
+    assert (
+        main(
+            [
+                "run",
+                "--scenario",
+                str(f),
+                "--set",
+                "herd.std=3",
+                "--herders",
+                "3",
+                "--out",
+                str(out),
+                "--quiet",
+                "--no-trajectory",
+            ]
+        )
+        == 0
+    )
     m = json.loads((out / "metrics.json").read_text())
     assert m["scenario"]["herd"]["count"] == 12 and m["scenario"]["herd"]["std"] == 3
     assert not (out / "trajectory.npz").exists()
 
 
-@pytest.mark.parametrize("args, needle", [
-    (["run", "--evaders", "0"], "herd.count must be >= 1"),
-    (["run", "--evaders", "abc"], "invalid int value"),
-    (["run", "--model", "sheep"], "invalid choice"),
-    (["run", "--duration", "-5"], "duration must be > 0"),
-    (["run", "--scenario", "/no/such.toml"], "scenario file not found"),
-    (["run", "--set", "herd.modle=mix"], "did you mean 'herd.model'"),
-    (["run", "--gain-F", "0.25", "--gain-H", "0.5"], "stability condition"),
-    (["run", "--out", "/proc/forbidden/x"], "cannot create output folder"),
-    (["gains", "--gain-H", "-1"], "controller.H must be > 0"),
-    (["frobnicate"], "invalid choice"),
-])
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["run", "--evaders", "0"], "herd.count must be >= 1"),
+        (["run", "--evaders", "abc"], "invalid int value"),
+        (["run", "--model", "sheep"], "invalid choice"),
+        (["run", "--duration", "-5"], "duration must be > 0"),
+        (["run", "--scenario", "/no/such.toml"], "scenario file not found"),
+        (["run", "--set", "herd.modle=mix"], "did you mean 'herd.model'"),
+        (["run", "--gain-F", "0.25", "--gain-H", "0.5"], "stability condition"),
+        (["run", "--out", "/proc/forbidden/x"], "cannot create output folder"),
+        (["gains", "--gain-H", "-1"], "controller.H must be > 0"),
+        (["frobnicate"], "invalid choice"),
+    ],
+)
 def test_bad_input_is_one_line_and_exit_2(args, needle):
     r = run_cli(*args, "--duration", "1") if args[0] == "run" and "--duration" not in args else run_cli(*args)
     assert r.returncode == 2, r.stderr
@@ -144,6 +191,7 @@ def test_sweep_dry_run_states_the_grid(tmp_path, capsys):
     assert main(["sweep", "--out", str(tmp_path / "s"), "--dry-run"]) == 0
     out = capsys.readouterr().out.splitlines()
     assert out[0].startswith("physherd sweep: 60 runs")
-    assert out[1].startswith("grid: models inverse,exponential,mix x evaders 10,50,100,200,300 "
-                             "x herders 3,4,5,6 x seeds 0")
+    assert out[1].startswith(
+        "grid: models inverse,exponential,mix x evaders 10,50,100,200,300 x herders 3,4,5,6 x seeds 0"
+    )
     assert len(out) == 2 + 60

@@ -65,8 +65,7 @@ def test_check_env_passes_without_a_warning(backend, observation):
 
 @pytest.mark.parametrize("backend", ["kinematic", "physics"])
 def test_parallel_api_test_passes(backend):
-    env = parallel_env(backend=backend, sensing_radius=25.0, evaders=10, herders=3,
-                       duration=0.8)
+    env = parallel_env(backend=backend, sensing_radius=25.0, evaders=10, herders=3, duration=0.8)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         parallel_api_test(env, num_cycles=100)
@@ -111,8 +110,9 @@ def test_whole_rollouts_are_deterministic(backend):
 def test_first_reset_without_a_seed_is_the_scenario_seed_and_later_ones_are_reproducible():
     env = make(overrides={"seed": 4})
     obs, _ = env.reset()
-    sim = Simulation(Scenario(seed=4, duration=2.0).replace(
-        {"herd.count": 10, "herders.count": 3, "backend": "kinematic"}))
+    sim = Simulation(
+        Scenario(seed=4, duration=2.0).replace({"herd.count": 10, "herders.count": 3, "backend": "kinematic"})
+    )
     ref = sim.reset()
     assert obs["evaders"].tobytes() == (ref.evaders - ref.reference).tobytes()
     nxt, _ = env.reset()
@@ -170,8 +170,7 @@ def test_nearest_evaders_pads_and_masks_beyond_the_sensing_radius():
 
 
 def test_agent_views_are_from_each_herders_own_point_of_view():
-    env = parallel_env(evaders=10, herders=3, duration=2.0, backend="kinematic",
-                       sensing_radius=60.0, k=3)
+    env = parallel_env(evaders=10, herders=3, duration=2.0, backend="kinematic", sensing_radius=60.0, k=3)
     obs, _ = env.reset(seed=1)
     st = env.episode.simulation.observation
     x, u = st.evaders, st.herders
@@ -189,8 +188,7 @@ def test_agent_views_are_from_each_herders_own_point_of_view():
 
 def test_reward_chi_and_termination_follow_the_task():
     # a goal disc that holds the whole herd: chi = 1 from the start, done after the hold
-    env = make(goal_radius=1000.0, chi_threshold=1.0, hold_time=0.2, w_mu=2.0, w_sigma=0.5,
-               w_chi=3.0)
+    env = make(goal_radius=1000.0, chi_threshold=1.0, hold_time=0.2, w_mu=2.0, w_sigma=0.5, w_chi=3.0)
     env.reset(seed=0)
     done_at = None
     for k in range(1, 20):
@@ -217,9 +215,16 @@ def test_chi_counts_the_evaders_in_the_goal_disc():
 
 
 def test_bad_environment_arguments_raise_config_error():
-    for kw in ({"observation": "pixels"}, {"goal_radius": 0.0}, {"chi_threshold": 1.5},
-               {"hold_time": -1.0}, {"k": 0}, {"render_mode": "human"},
-               {"overrides": {"herd.cuont": 3}}, {"position_bound": float("inf")}):
+    for kw in (
+        {"observation": "pixels"},
+        {"goal_radius": 0.0},
+        {"chi_threshold": 1.5},
+        {"hold_time": -1.0},
+        {"k": 0},
+        {"render_mode": "human"},
+        {"overrides": {"herd.cuont": 3}},
+        {"position_bound": float("inf")},
+    ):
         with pytest.raises(ConfigError):
             physherd.envs.HerdingEnv(**SMALL, **kw)
     with pytest.raises(ConfigError):
@@ -239,8 +244,7 @@ def test_render_returns_the_rgb_frame_of_the_renderer():
 
 def test_the_expert_drives_the_parallel_env_as_the_single_agent_env():
     gym_env = make(hold_time=None)
-    pz_env = parallel_env(evaders=10, herders=3, duration=2.0, backend="kinematic",
-                          hold_time=None)
+    pz_env = parallel_env(evaders=10, herders=3, duration=2.0, backend="kinematic", hold_time=None)
     g_expert, p_expert = ControllerPolicy(gym_env), ControllerPolicy(pz_env)
     obs, _ = gym_env.reset(seed=5)
     pz_obs, _ = pz_env.reset(seed=5)
@@ -268,16 +272,32 @@ def _cli_metrics(tmp_path, backend: str, *extra: str) -> dict:
     from physherd.cli import main
 
     out = tmp_path / backend
-    assert main(["run", "--model", "inverse", "--seed", "0", "--backend", backend, "--quiet",
-                 "--no-trajectory", "--out", str(out), *extra]) == 0
+    assert (
+        main(
+            [
+                "run",
+                "--model",
+                "inverse",
+                "--seed",
+                "0",
+                "--backend",
+                backend,
+                "--quiet",
+                "--no-trajectory",
+                "--out",
+                str(out),
+                *extra,
+            ]
+        )
+        == 0
+    )
     return json.loads((out / "metrics.json").read_text())
 
 
 @pytest.mark.parametrize("backend, duration", [("kinematic", 12.0), ("physics", 4.0)])
 def test_the_implicit_expert_episode_is_the_physherd_run(tmp_path, backend, duration):
     result, metrics = _expert_episode(backend, evaders=20, herders=3, duration=duration)
-    ref = _cli_metrics(tmp_path, backend, "--evaders", "20", "--herders", "3",
-                       "--duration", str(duration))
+    ref = _cli_metrics(tmp_path, backend, "--evaders", "20", "--herders", "3", "--duration", str(duration))
     assert result["L_mu"] == ref["L_mu"] and result["L_sigma"] == ref["L_sigma"]
     assert result["steps"] == ref["steps"] == round(duration / 0.04)
     for key, value in ref.items():  # every other value of metrics.json too
@@ -321,8 +341,9 @@ def test_without_the_rl_extra_the_import_fails_with_one_line_naming_it():
     import subprocess
     import sys
 
-    code = ("import sys; sys.modules['gymnasium'] = None\n"
-            "try:\n    import physherd.envs\nexcept ImportError as e:\n    print(e)\n")
+    code = (
+        "import sys; sys.modules['gymnasium'] = None\n"
+        "try:\n    import physherd.envs\nexcept ImportError as e:\n    print(e)\n"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == ("physherd.envs needs Gymnasium and PettingZoo: "
-                                  "pip install 'physherd[rl]'")
+    assert out.stdout.strip() == ("physherd.envs needs Gymnasium and PettingZoo: pip install 'physherd[rl]'")

@@ -24,7 +24,7 @@ def loop_reference(herd, x, u):
         else:
             c = p["theta"] if min(np.linalg.norm(d) for d in ds) < p["tau"] else p["beta"] * p["theta"]
             for d in ds:
-                out[j] += c * d * np.exp(-np.linalg.norm(d) ** 2 / p["sigma"] ** 2)
+                out[j] += c * d * np.exp(-(np.linalg.norm(d) ** 2) / p["sigma"] ** 2)
         for k in range(m):
             if k != j:
                 d = x[j] - x[k]
@@ -80,15 +80,15 @@ def test_herder_gradient_matches_finite_differences(model, seed):
     # keep the Exponential gain's alertness switch away from the perturbation
     idx = np.arange(12)
     _, g = herd.herder_gradient(x, u, idx)
-    dx = g.sum(axis=1)                       # df_j/dx_j
+    dx = g.sum(axis=1)  # df_j/dx_j
     for j in range(12):
-        fx = lambda z: herd.herder_velocity(np.vstack([x[:j], z[None], x[j + 1:]]), u)[j]
+        fx = lambda z: herd.herder_velocity(np.vstack([x[:j], z[None], x[j + 1 :]]), u)[j]
         assert _rel(dx[j], _fd_jac(fx, x[j].copy())) < 1e-6
     fu = lambda z: herd.herder_velocity(x, z.reshape(-1, 2)).reshape(-1)
     ju = np.zeros((24, 8))
     for j in range(12):
         for i in range(4):
-            ju[2 * j:2 * j + 2, 2 * i:2 * i + 2] = -g[j, i]
+            ju[2 * j : 2 * j + 2, 2 * i : 2 * i + 2] = -g[j, i]
     assert _rel(ju, _fd_jac(fu, u.reshape(-1).copy())) < 1e-6
 
 
@@ -109,8 +109,8 @@ def test_interaction_jacobian_matches_finite_differences(seed):
     dense = np.zeros((6, 6))
     for a in range(3):
         for b in range(3):
-            dense[2 * a:2 * a + 2, 2 * b:2 * b + 2] = cross[a, e[b]]
-        dense[2 * a:2 * a + 2, 2 * a:2 * a + 2] += self_block[a]
+            dense[2 * a : 2 * a + 2, 2 * b : 2 * b + 2] = cross[a, e[b]]
+        dense[2 * a : 2 * a + 2, 2 * a : 2 * a + 2] += self_block[a]
     assert _rel(dense, _fd_jac(fe, x[e].reshape(-1).copy())) < 1e-6
 
 
@@ -128,8 +128,12 @@ def test_implicit_jacobians_match_finite_differences(model, controller_model):
         xx[e] = xe.reshape(-1, 2)
         uu = uu.reshape(-1, 2)
         if controller_model == "reduced":
-            sub = herd.__class__(herd.model_ids[e], {k: v[e] for k, v in herd.params.items()},
-                                 herd.gain[e], herd.min_distance)
+            sub = herd.__class__(
+                herd.model_ids[e],
+                {k: v[e] for k, v in herd.params.items()},
+                herd.gain[e],
+                herd.min_distance,
+            )
             return sub.velocity(xx[e], uu).reshape(-1)
         return herd.velocity(xx, uu)[e].reshape(-1)
 

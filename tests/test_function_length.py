@@ -19,8 +19,7 @@ def long_functions() -> list[str]:
                 if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
                     length = node.end_lineno - node.lineno + 1
                     if length > LIMIT:
-                        out.append(f"{path.relative_to(ROOT)}:{node.lineno} {node.name} "
-                                   f"({length} lines)")
+                        out.append(f"{path.relative_to(ROOT)}:{node.lineno} {node.name} ({length} lines)")
     return out
 
 

@@ -21,24 +21,85 @@ from physherd.render.instant import SavedRun, load_run
 from physherd.scenario import Scenario, load_scenario
 from tests.badinput_catalogue import _saved_run
 
-QUICK = settings(max_examples=60, deadline=None, derandomize=True,
-                 suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
-MANY = settings(max_examples=3000, deadline=None,
-                suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+QUICK = settings(
+    max_examples=60,
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+)
+MANY = settings(
+    max_examples=3000,
+    deadline=None,
+    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+)
 
-KEYS = sorted(["seed", "duration", "dt", "backend", "herd.count", "herd.mean", "herd.std",
-               "herd.model", "herders.count", "herders.radius", "reference.position",
-               "controller.F", "controller.H", "metrics.window", "physics.substeps",
-               "physics.walls", "physics.arena", "robot.model", "controller.kind"])
-SCALARS = (st.none() | st.booleans() | st.integers() | st.floats()
-           | st.integers(min_value=-10**500, max_value=10**500) | st.text(max_size=20))
-VALUES = st.recursive(SCALARS, lambda inner: st.lists(inner, max_size=4)
-                      | st.dictionaries(st.text(max_size=8), inner, max_size=4), max_leaves=20)
-TOML_TEXT = st.lists(st.sampled_from(["[herd]\n", "[physics]\n", "count = ", "mean = [", "]", "{",
-                                      "}", "1", "1e400", "1" + "0" * 400, "nan", '"x"', ",", "\n",
-                                      "= ", "seed = ", "[", "a.b.c = 1\n", '"herd.count" = 3\n',
-                                      "\ufeff", "\x00", "#", "'''", "walls = [[[0,0],[1,1]]]\n"]),
-                     max_size=40).map("".join)
+KEYS = sorted(
+    [
+        "seed",
+        "duration",
+        "dt",
+        "backend",
+        "herd.count",
+        "herd.mean",
+        "herd.std",
+        "herd.model",
+        "herders.count",
+        "herders.radius",
+        "reference.position",
+        "controller.F",
+        "controller.H",
+        "metrics.window",
+        "physics.substeps",
+        "physics.walls",
+        "physics.arena",
+        "robot.model",
+        "controller.kind",
+    ]
+)
+SCALARS = (
+    st.none()
+    | st.booleans()
+    | st.integers()
+    | st.floats()
+    | st.integers(min_value=-(10**500), max_value=10**500)
+    | st.text(max_size=20)
+)
+VALUES = st.recursive(
+    SCALARS,
+    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=8), inner, max_size=4),
+    max_leaves=20,
+)
+TOML_TEXT = st.lists(
+    st.sampled_from(
+        [
+            "[herd]\n",
+            "[physics]\n",
+            "count = ",
+            "mean = [",
+            "]",
+            "{",
+            "}",
+            "1",
+            "1e400",
+            "1" + "0" * 400,
+            "nan",
+            '"x"',
+            ",",
+            "\n",
+            "= ",
+            "seed = ",
+            "[",
+            "a.b.c = 1\n",
+            '"herd.count" = 3\n',
+            "\ufeff",
+            "\x00",
+            "#",
+            "'''",
+            "walls = [[[0,0],[1,1]]]\n",
+        ]
+    ),
+    max_size=40,
+).map("".join)
 
 
 def _valid_or_config_error(make):
@@ -90,8 +151,11 @@ def _damaged(draw_ops, data: bytes) -> bytes:
     return bytes(out)
 
 
-OPS = st.lists(st.tuples(st.sampled_from(["flip", "cut", "insert"]), st.integers(0, 2**31),
-                         st.integers(0, 255)), min_size=1, max_size=4)
+OPS = st.lists(
+    st.tuples(st.sampled_from(["flip", "cut", "insert"]), st.integers(0, 2**31), st.integers(0, 255)),
+    min_size=1,
+    max_size=4,
+)
 
 
 def _member_swaps(data: bytes, name: str, payload: bytes) -> bytes:
@@ -102,8 +166,18 @@ def _member_swaps(data: bytes, name: str, payload: bytes) -> bytes:
     return buf.getvalue()
 
 
-MEMBERS = st.sampled_from(["t.npy", "evaders.npy", "herders.npy", "scenario.npy", "controlled.npy",
-                           "hull_offsets.npy", "centres.npy", "evader_models.npy"])
+MEMBERS = st.sampled_from(
+    [
+        "t.npy",
+        "evaders.npy",
+        "herders.npy",
+        "scenario.npy",
+        "controlled.npy",
+        "hull_offsets.npy",
+        "centres.npy",
+        "evader_models.npy",
+    ]
+)
 
 
 def _fuzz(quick_or_many):
@@ -115,16 +189,37 @@ def _fuzz(quick_or_many):
         _check_scenario_text(tmp_path, text)
 
     @quick_or_many
-    @given(data=st.one_of(st.dictionaries(st.sampled_from(KEYS + ["herd", "physics", "x"]), VALUES,
-                                          max_size=5), VALUES))
+    @given(
+        data=st.one_of(
+            st.dictionaries(st.sampled_from(KEYS + ["herd", "physics", "x"]), VALUES, max_size=5),
+            VALUES,
+        )
+    )
     def scenario_tree(data):
         _check_tree(data)
 
     @quick_or_many
-    @given(key=st.sampled_from(KEYS) | st.text(max_size=12),
-           value=st.one_of(st.text(max_size=60), st.sampled_from(
-               ["1" + "0" * 400, "[" * 50 + "]" * 50, "{a=1}", "[1,2]", "inf", "-0", "1e-400",
-                "true", "'x'", "[[[0,0],[1,1]]]", "3\nseed=4"])))
+    @given(
+        key=st.sampled_from(KEYS) | st.text(max_size=12),
+        value=st.one_of(
+            st.text(max_size=60),
+            st.sampled_from(
+                [
+                    "1" + "0" * 400,
+                    "[" * 50 + "]" * 50,
+                    "{a=1}",
+                    "[1,2]",
+                    "inf",
+                    "-0",
+                    "1e-400",
+                    "true",
+                    "'x'",
+                    "[[[0,0],[1,1]]]",
+                    "3\nseed=4",
+                ]
+            ),
+        ),
+    )
     def set_value(key, value):
         _check_set(key, value)
 
@@ -158,8 +253,7 @@ def test_fuzz_saved_run(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("which", range(4), ids=["scenario_file", "scenario_tree", "set_value",
-                                                  "saved_run"])
+@pytest.mark.parametrize("which", range(4), ids=["scenario_file", "scenario_tree", "set_value", "saved_run"])
 def test_fuzz_many(which, tmp_path):
     fn = _MANY[which]
     fn(tmp_path) if which in (0, 3) else fn()

@@ -10,8 +10,17 @@ from physherd.scenario import Scenario
 from physherd.simulation import Simulation
 
 
-@pytest.mark.parametrize("F, H, stable", [(0.25, 50, True), (1.0, 0.3, True), (0.25, 0.9, False),
-                                          (0.5, 0.5, False), (2.0, 0.2, True), (0.1, 2.4, False)])
+@pytest.mark.parametrize(
+    "F, H, stable",
+    [
+        (0.25, 50, True),
+        (1.0, 0.3, True),
+        (0.25, 0.9, False),
+        (0.5, 0.5, False),
+        (2.0, 0.2, True),
+        (0.1, 2.4, False),
+    ],
+)
 def test_condition_is_F_times_H_above_a_quarter(F, H, stable):
     assert stability_condition(F, H).stable is stable
     assert (F * H > 0.25) is stable
@@ -43,7 +52,9 @@ def test_simulation_start_up_does_not_import_control():
     import subprocess
     import sys
 
-    code = ("import sys; from physherd.simulation import Simulation; from physherd.scenario import Scenario;"
-            "s = Simulation(Scenario(duration=0.2)); s.run(); print('control' in sys.modules)")
+    code = (
+        "import sys; from physherd.simulation import Simulation; from physherd.scenario import Scenario;"
+        "s = Simulation(Scenario(duration=0.2)); s.run(); print('control' in sys.modules)"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"

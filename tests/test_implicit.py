@@ -52,8 +52,9 @@ def test_h_definition():
 
 def test_command_is_saturated_at_v_max():
     herd, x, u = _setup()
-    v = ImplicitController(v_max=4.0).velocity(herd, x, u, np.array([0, 1, 2, 3]),
-                                               np.array([-35.0, -35.0]), np.zeros(2))
+    v = ImplicitController(v_max=4.0).velocity(
+        herd, x, u, np.array([0, 1, 2, 3]), np.array([-35.0, -35.0]), np.zeros(2)
+    )
     assert np.all(np.linalg.norm(v, axis=1) <= 4.0 + 1e-12)
 
 
@@ -65,8 +66,11 @@ def test_feedforward_changes_command_only_with_moving_reference():
     b = ImplicitController(v_max=1e9, feedforward=True).velocity(herd, x, u, e, ref, np.zeros(2), np.zeros(2))
     np.testing.assert_array_equal(a, b)
     c = ImplicitController(v_max=1e9, feedforward=True).velocity(
-        herd, x, u, e, ref, np.array([-0.2, 0.5]), np.array([0.0, 0.1]))
-    d = ImplicitController(v_max=1e9).velocity(herd, x, u, e, ref, np.array([-0.2, 0.5]), np.array([0.0, 0.1]))
+        herd, x, u, e, ref, np.array([-0.2, 0.5]), np.array([0.0, 0.1])
+    )
+    d = ImplicitController(v_max=1e9).velocity(
+        herd, x, u, e, ref, np.array([-0.2, 0.5]), np.array([0.0, 0.1])
+    )
     assert not np.allclose(c, d)
 
 
@@ -74,6 +78,5 @@ def test_far_herders_give_finite_commands():
     """The damped inverse keeps udot finite when herders are out of the Exponential range."""
     herd, x, _ = _setup(model="exponential")
     u = np.array([[5000.0, 0.0], [-5000.0, 0.0], [0.0, 5000.0]])
-    v = ImplicitController().velocity(herd, x, u, np.array([0, 1, 2]),
-                                      np.array([-35.0, -35.0]), np.zeros(2))
+    v = ImplicitController().velocity(herd, x, u, np.array([0, 1, 2]), np.array([-35.0, -35.0]), np.zeros(2))
     assert np.isfinite(v).all()

@@ -30,8 +30,9 @@ def test_improved_file_sets_the_method_and_leaves_the_grid_to_the_command_line()
 
 
 def _first_command(overrides):
-    s = Scenario().replace({"backend": "kinematic", "herd.count": 80, "herders.count": 3,
-                            "seed": 2, **overrides})
+    s = Scenario().replace(
+        {"backend": "kinematic", "herd.count": 80, "herders.count": 3, "seed": 2, **overrides}
+    )
     sim = Simulation(s)
     sim.reset()
     sim.step()
@@ -76,11 +77,17 @@ def test_overdetermined_implicit_control_is_the_damped_least_squares_minimiser()
 def test_trajectory_records_more_controlled_evaders_than_herders(tmp_path, stream):
     from physherd.runner import run_to_folder
 
-    s = Scenario().replace({"backend": "kinematic", "herd.count": 40, "herders.count": 3,
-                            "duration": 0.4, "controller.controlled_per_herder": 2})
+    s = Scenario().replace(
+        {
+            "backend": "kinematic",
+            "herd.count": 40,
+            "herders.count": 3,
+            "duration": 0.4,
+            "controller.controlled_per_herder": 2,
+        }
+    )
     run_to_folder(s, tmp_path / "two", stream=stream)
-    run_to_folder(s.replace({"controller.controlled_per_herder": 1}), tmp_path / "one",
-                  stream=stream)
+    run_to_folder(s.replace({"controller.controlled_per_herder": 1}), tmp_path / "one", stream=stream)
     with np.load(tmp_path / "two" / "trajectory.npz") as z:
         controlled, centres, offsets = z["controlled"], z["centres"], z["hull_offsets"]
     hull = np.diff(offsets)

@@ -45,8 +45,9 @@ def test_numpy_sum_is_the_formula():
     x, g = _herd(37, 1)
     x[5] = x[6]  # coincident pair: contributes nothing
     x[7] = x[8] + [4e-4, 0.0]  # closer than min_distance: clamped
-    np.testing.assert_allclose(ia.interaction_velocity(x, g, 1e-3), _direct(x, g, 1e-3),
-                               rtol=1e-13, atol=1e-15)
+    np.testing.assert_allclose(
+        ia.interaction_velocity(x, g, 1e-3), _direct(x, g, 1e-3), rtol=1e-13, atol=1e-15
+    )
 
 
 @pytest.mark.parametrize("backend", FAST)
@@ -82,8 +83,12 @@ def test_backend_is_deterministic(backend):
 def test_tiny_herds(backend):
     for m in (1, 2, 3, 5):
         x, g = _herd(m, m)
-        np.testing.assert_allclose(ia.repulsion_velocity(x, g, 1e-3, None, backend),
-                                   _direct(x, g, 1e-3), rtol=1e-9, atol=1e-15)
+        np.testing.assert_allclose(
+            ia.repulsion_velocity(x, g, 1e-3, None, backend),
+            _direct(x, g, 1e-3),
+            rtol=1e-9,
+            atol=1e-15,
+        )
 
 
 def test_auto_is_numpy_up_to_the_threshold_then_fast():
@@ -107,8 +112,19 @@ def test_missing_package_one_line_error_and_auto_fallback(monkeypatch):
 
 def test_cli_missing_package_exits_2_before_writing(monkeypatch, tmp_path, capsys):
     monkeypatch.setattr(ia, "_installed", lambda package: False)
-    code = main(["run", "--evaders", "5", "--duration", "0.4", "--out", str(tmp_path / "r"),
-                 "--set", "herd.interactions=fmm"])
+    code = main(
+        [
+            "run",
+            "--evaders",
+            "5",
+            "--duration",
+            "0.4",
+            "--out",
+            str(tmp_path / "r"),
+            "--set",
+            "herd.interactions=fmm",
+        ]
+    )
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1 and "needs pyfmmlib" in err[0]
     assert not (tmp_path / "r").exists()
@@ -130,9 +146,25 @@ def test_auto_herd_of_300_is_bit_for_bit_numpy():
 def test_metrics_record_the_backend_that_ran(tmp_path, capsys):
     for backend, expect in (("auto", "numpy"), ("compiled", "compiled")):
         out = tmp_path / backend
-        code = main(["run", "--evaders", "12", "--herders", "3", "--backend", "kinematic",
-                     "--duration", "0.4", "--no-trajectory", "--quiet", "--out", str(out),
-                     "--set", f"herd.interactions={backend}"])
+        code = main(
+            [
+                "run",
+                "--evaders",
+                "12",
+                "--herders",
+                "3",
+                "--backend",
+                "kinematic",
+                "--duration",
+                "0.4",
+                "--no-trajectory",
+                "--quiet",
+                "--out",
+                str(out),
+                "--set",
+                f"herd.interactions={backend}",
+            ]
+        )
         assert code == 0
         metrics = json.loads((out / "metrics.json").read_text())
         assert metrics["interactions"] == expect
@@ -140,8 +172,19 @@ def test_metrics_record_the_backend_that_ran(tmp_path, capsys):
 
 
 def test_cli_bad_backend_exits_2_with_one_line(tmp_path, capsys):
-    code = main(["run", "--evaders", "5", "--duration", "0.4", "--out", str(tmp_path / "r"),
-                 "--set", "herd.interactions=gpu"])
+    code = main(
+        [
+            "run",
+            "--evaders",
+            "5",
+            "--duration",
+            "0.4",
+            "--out",
+            str(tmp_path / "r"),
+            "--set",
+            "herd.interactions=gpu",
+        ]
+    )
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1 and "herd.interactions" in err[0]
     assert not (tmp_path / "r").exists()

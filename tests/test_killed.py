@@ -45,12 +45,27 @@ def _open_files_under(pid, folder):
 
 def test_sigkill_during_a_streamed_run_leaves_no_spool(tmp_path):
     out = tmp_path / "run"
-    proc = subprocess.Popen([*PHYSHERD, "run", "--backend", "kinematic", "--evaders", "10",
-                             "--duration", "400", "--stream", "--quiet", "--out", str(out)])
+    proc = subprocess.Popen(
+        [
+            *PHYSHERD,
+            "run",
+            "--backend",
+            "kinematic",
+            "--evaders",
+            "10",
+            "--duration",
+            "400",
+            "--stream",
+            "--quiet",
+            "--out",
+            str(out),
+        ]
+    )
     try:
         # the spool is open (an unnamed file in the folder) while the run records into it
-        assert _wait(lambda: out.is_dir() and _open_files_under(proc.pid, out), proc), \
+        assert _wait(lambda: out.is_dir() and _open_files_under(proc.pid, out), proc), (
             "the run never opened its spool"
+        )
         held = _open_files_under(proc.pid, out)
         assert all("(deleted)" in t or "/#" in t for t in held), held  # no name in the folder
         assert sorted(p.name for p in out.iterdir()) == []  # nothing visible mid-run
@@ -60,22 +75,42 @@ def test_sigkill_during_a_streamed_run_leaves_no_spool(tmp_path):
         if proc.poll() is None:
             proc.kill()
     assert sorted(p.name for p in out.iterdir()) == []  # the kill left nothing
-    assert main(["run", "--backend", "kinematic", "--evaders", "10", "--duration", "2",
-                 "--stream", "--quiet", "--out", str(out)]) == 0
+    assert (
+        main(
+            [
+                "run",
+                "--backend",
+                "kinematic",
+                "--evaders",
+                "10",
+                "--duration",
+                "2",
+                "--stream",
+                "--quiet",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     assert sorted(p.name for p in out.iterdir()) == ["metrics.json", "trajectory.npz"]
 
 
 def test_sigterm_during_render_video_leaves_no_partial_video(tmp_path):
     run = tmp_path / "run"
-    run_to_folder(Scenario().replace({"backend": "kinematic", "herd.count": 10,
-                                      "duration": 40.0}), run)
+    run_to_folder(Scenario().replace({"backend": "kinematic", "herd.count": 10, "duration": 40.0}), run)
     video = tmp_path / "v.mp4"
-    proc = subprocess.Popen([*PHYSHERD, "render", str(run), "--video", str(video), "--speed", "1"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [*PHYSHERD, "render", str(run), "--video", str(video), "--speed", "1"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         partial = lambda: list(tmp_path.glob(".v.*.partial.mp4"))  # noqa: E731
-        assert _wait(lambda: partial() and partial()[0].stat().st_size > 0, proc), \
+        assert _wait(lambda: partial() and partial()[0].stat().st_size > 0, proc), (
             "the render never started writing"
+        )
         proc.send_signal(signal.SIGTERM)
         _, err = proc.communicate(timeout=60)
     finally:
@@ -88,10 +123,21 @@ def test_sigterm_during_render_video_leaves_no_partial_video(tmp_path):
 
 def test_killed_parallel_sweep_leaves_no_worker_folder_and_resumes(tmp_path):
     out = tmp_path / "sweep"
-    grid = ["--models", "inverse,mix", "--evaders", "20,30", "--herders", "3", "--seeds", "0-1",
-            "--duration", "6", "--backend", "kinematic"]
-    proc = subprocess.Popen([*PHYSHERD, "sweep", *grid, "--jobs", "2", "--out", str(out),
-                             "--quiet"])
+    grid = [
+        "--models",
+        "inverse,mix",
+        "--evaders",
+        "20,30",
+        "--herders",
+        "3",
+        "--seeds",
+        "0-1",
+        "--duration",
+        "6",
+        "--backend",
+        "kinematic",
+    ]
+    proc = subprocess.Popen([*PHYSHERD, "sweep", *grid, "--jobs", "2", "--out", str(out), "--quiet"])
     wait_for_runs(proc, out, 1)
     proc.send_signal(signal.SIGKILL)
     proc.wait(timeout=30)

@@ -8,7 +8,7 @@ from controllers.assignment import DynamicAssignment, convex_hull_vertices
 from controllers.kmeans import kmeans, lloyd_kmeans, sklearn_kmeans
 from controllers.registry import ParameterError
 from physherd.errors import ConfigError
-from physherd.scenario import ControllerSpec, HerdSpec, HerderSpec, Scenario
+from physherd.scenario import ControllerSpec, HerderSpec, HerdSpec, Scenario
 from physherd.simulation import Simulation
 
 
@@ -26,8 +26,9 @@ def test_numpy_kmeans_matches_sklearn_on_random_hulls():
         if len(pts) <= k:
             continue
         seed = int(rng.integers(2**31 - 1))
-        np.testing.assert_allclose(lloyd_kmeans(pts, k, 1, seed), sklearn_kmeans(pts, k, 1, seed),
-                                   rtol=0, atol=1e-12)
+        np.testing.assert_allclose(
+            lloyd_kmeans(pts, k, 1, seed), sklearn_kmeans(pts, k, 1, seed), rtol=0, atol=1e-12
+        )
         compared += 1
     assert compared > 100
 
@@ -52,8 +53,9 @@ def test_kmeans_choice_is_validated():
 def test_run_with_numpy_kmeans_is_the_sklearn_run():
     runs = {}
     for backend in ("sklearn", "numpy"):
-        s = Scenario(duration=6.0, seed=5, herd=HerdSpec(model="mix", count=60),
-                     herders=HerderSpec(count=5)).replace({"controller.kmeans": backend})
+        s = Scenario(
+            duration=6.0, seed=5, herd=HerdSpec(model="mix", count=60), herders=HerderSpec(count=5)
+        ).replace({"controller.kmeans": backend})
         sim = Simulation(s)
         obs = sim.reset()
         controlled = []

@@ -71,11 +71,16 @@ def test_goal_time_is_none_when_never_reached():
     assert r["goal_time"] is None and r["chi_final"] == 0.0
 
 
-@pytest.mark.parametrize("key,value", [("metrics.goal_radius", 0.0),
-                                       ("metrics.goal_fraction", 1.5),
-                                       ("herd.noise", -1.0),
-                                       ("controller.strombom_r_a", 0.0),
-                                       ("herd.strombom_graze", 2.0)])
+@pytest.mark.parametrize(
+    "key,value",
+    [
+        ("metrics.goal_radius", 0.0),
+        ("metrics.goal_fraction", 1.5),
+        ("herd.noise", -1.0),
+        ("controller.strombom_r_a", 0.0),
+        ("herd.strombom_graze", 2.0),
+    ],
+)
 def test_bad_task_and_baseline_parameters_are_refused(key, value):
     from physherd import ConfigError, Scenario
 

@@ -58,9 +58,18 @@ def test_penetration_statistic_equals_the_overlap_of_the_positions_after_every_s
     # 300 sheep (150.8 m^2 of discs) in a 14 m x 14 m pen: 77 % of its area, with the
     # herders outside pressing them against its walls
     pen = [[13.0, -7.0], [27.0, -7.0], [27.0, 7.0], [13.0, 7.0]]
-    s = Scenario().replace({"seed": 1, "duration": 4.0, "herd.model": "exponential",
-                            "herd.count": 300, "herd.std": 3.0, "herders.count": 6,
-                            "herders.radius": 12.0, "physics.arena": pen})
+    s = Scenario().replace(
+        {
+            "seed": 1,
+            "duration": 4.0,
+            "herd.model": "exponential",
+            "herd.count": 300,
+            "herd.std": 3.0,
+            "herders.count": 6,
+            "herders.radius": 12.0,
+            "physics.arena": pen,
+        }
+    )
     world = _Watched(s)
     world.positions = []
     res = Simulation(s, world=world).run()
@@ -74,9 +83,11 @@ def test_penetration_statistic_equals_the_overlap_of_the_positions_after_every_s
         worst, ratio = max(worst, o), min(ratio, r)
         wall = max(wall, _wall_overlap(x, radius, walls, p.wall_thickness))
     slop = m["physics_slop"]
-    print(f"300 jammed evaders: {m['physics_contacts_mean']:.0f} contacts per sub-step, worst "
-          f"overlap {worst:.6g} m between discs and {wall:.6g} m into a wall from positions, "
-          f"statistic {m['physics_max_penetration']:.6g} m, slop {slop:.3g} m")
+    print(
+        f"300 jammed evaders: {m['physics_contacts_mean']:.0f} contacts per sub-step, worst "
+        f"overlap {worst:.6g} m between discs and {wall:.6g} m into a wall from positions, "
+        f"statistic {m['physics_max_penetration']:.6g} m, slop {slop:.3g} m"
+    )
     assert m["physics_contacts_mean"] > 306  # jammed: more contacts than bodies
     assert worst > 0.25 * slop and wall > 0  # pressed together and against the walls
     assert m["physics_max_penetration"] == pytest.approx(max(worst, wall), rel=0, abs=1e-12)

@@ -14,22 +14,37 @@ from physherd.simulation import Simulation, initial_positions
 from physherd.worlds.physics import PhysicsWorld
 
 #: Point-like bodies with no inertia of their own: the kinematic limit.
-TINY = {"physics.evader_radius": 0.01, "physics.herder_radius": 0.01,
-        "physics.response_time": 0.0, "physics.herder_response_time": 0.0}
+TINY = {
+    "physics.evader_radius": 0.01,
+    "physics.herder_radius": 0.01,
+    "physics.response_time": 0.0,
+    "physics.herder_response_time": 0.0,
+}
 
 
 def rollout(scenario):
     sim = Simulation(scenario)
-    rec = Recorder(scenario.steps, scenario.herd.count, scenario.herders.count,
-                   np.zeros(scenario.herd.count), 1)
+    rec = Recorder(
+        scenario.steps,
+        scenario.herd.count,
+        scenario.herders.count,
+        np.zeros(scenario.herd.count),
+        1,
+    )
     res = sim.run(recorder=rec)
     return res, rec.arrays()
 
 
 def world(overrides=None, evaders=((0.0, 0.0),), herders=((50.0, 0.0),), **herd):
     """A physics world at a hand-made state (no controller)."""
-    s = Scenario().replace({**(overrides or {}), **{f"herd.{k}": v for k, v in herd.items()},
-                            "herd.count": len(evaders), "herders.count": len(herders)})
+    s = Scenario().replace(
+        {
+            **(overrides or {}),
+            **{f"herd.{k}": v for k, v in herd.items()},
+            "herd.count": len(evaders),
+            "herders.count": len(herders),
+        }
+    )
     rng = np.random.default_rng(0)
     w = PhysicsWorld(s)
     w.reset(np.array(evaders, float), np.array(herders, float), build_herd(s.herd, rng), rng)
@@ -113,13 +128,16 @@ def test_two_evaders_pushed_together_overlap_at_most_the_slop():
         x = w.evaders
         gaps.append(np.linalg.norm(x[0] - x[1]))
     st = w.stats()
-    assert min(gaps) >= 2 * r - slop          # sampled each period
+    assert min(gaps) >= 2 * r - slop  # sampled each period
     assert st["physics_max_penetration"] <= slop  # each sub-step, from the contact solver
-    assert min(gaps) < 2 * r                  # they did touch
+    assert min(gaps) < 2 * r  # they did touch
     assert st["physics_min_distance_ratio"] >= 1 - slop / (2 * r)
     # without collision shapes the same push makes them pass through each other
-    _, w0 = world({"physics.evader_radius": 0.0}, evaders=[(-0.6, 0.0), (0.6, 0.0)],
-                  herders=[(-3.1, 0.0), (3.1, 0.0)])
+    _, w0 = world(
+        {"physics.evader_radius": 0.0},
+        evaders=[(-0.6, 0.0), (0.6, 0.0)],
+        herders=[(-3.1, 0.0), (3.1, 0.0)],
+    )
     for _ in range(100):
         w0.step(np.zeros((2, 2)))
     x = w0.evaders
@@ -138,8 +156,7 @@ def test_a_herder_driven_into_a_wall_stops_at_it():
     assert np.linalg.norm(w.herder_velocity) < 0.05
     assert w.stats()["physics_herder_impulse"] > 0
     # the ideal (kinematic) herder goes through it
-    _, wk = world({**wall, "physics.herder_mode": "kinematic"}, evaders=[(-200.0, 0.0)],
-                  herders=[(0.0, 0.0)])
+    _, wk = world({**wall, "physics.herder_mode": "kinematic"}, evaders=[(-200.0, 0.0)], herders=[(0.0, 0.0)])
     for _ in range(150):
         wk.step(np.array([[4.0, 0.0]]))
     assert wk.herders[0, 0] == pytest.approx(24.0)
@@ -185,8 +202,13 @@ def _drive_through_herd(mode):
     r = np.sqrt(rng.uniform(0, 1, 150)) * 6.0
     a = rng.uniform(0, 2 * np.pi, 150)
     herd_xy = np.column_stack([r * np.cos(a), r * np.sin(a)])
-    _, w = world({"physics.herder_mode": mode}, evaders=herd_xy, herders=[(-8.0, 0.0)],
-                 inverse_theta=1e-3, repulsion_gain=1e-4)
+    _, w = world(
+        {"physics.herder_mode": mode},
+        evaders=herd_xy,
+        herders=[(-8.0, 0.0)],
+        inverse_theta=1e-3,
+        repulsion_gain=1e-4,
+    )
     for _ in range(125):
         w.step(np.array([[4.0, 0.0]]))
     return w.herders[0, 0] + 8.0, w.stats()
@@ -207,6 +229,7 @@ def test_sub_step_count_changes_the_physics_little():
     Tolerance: every evader within 0.25 m (0.6 radii) and the centroid within
     2 cm, after 250 periods of continuous contact.
     """
+
     def squeeze(substeps):
         s = Scenario().replace({"physics.substeps": substeps, "herd.std": 3.0})
         rng = np.random.default_rng(0)
@@ -234,8 +257,9 @@ def test_model_rate_substep_runs_and_differs():
 
 
 def test_zero_radius_is_a_point_body_without_contacts():
-    s = Scenario(duration=2.0).replace({"physics.evader_radius": 0.0, "physics.herder_radius": 0.0,
-                                        "herd.std": 0.5})
+    s = Scenario(duration=2.0).replace(
+        {"physics.evader_radius": 0.0, "physics.herder_radius": 0.0, "herd.std": 0.5}
+    )
     m = Simulation(s).run().metrics
     assert m["physics_contacts_max"] == 0 and m["physics_min_distance_ratio"] is None
     assert m["physics_slop"] == 0.0
@@ -252,38 +276,65 @@ def test_initial_overlaps_are_separated():
 
 def test_cli_physics_run_writes_physics_statistics(tmp_path):
     out = tmp_path / "r"
-    assert main(["run", "--evaders", "20", "--herders", "3", "--duration", "4",
-                 "--out", str(out), "--quiet", "--no-trajectory"]) == 0
+    assert (
+        main(
+            [
+                "run",
+                "--evaders",
+                "20",
+                "--herders",
+                "3",
+                "--duration",
+                "4",
+                "--out",
+                str(out),
+                "--quiet",
+                "--no-trajectory",
+            ]
+        )
+        == 0
+    )
     m = json.loads((out / "metrics.json").read_text())
     assert m["backend"] == "physics" and m["scenario"]["physics"]["evader_radius"] == 0.4
-    for key in ("physics_contacts_mean", "physics_contacts_max", "physics_min_distance_ratio",
-                "physics_max_penetration", "physics_max_evader_speed", "physics_max_herder_speed",
-                "physics_herder_impulse"):
+    for key in (
+        "physics_contacts_mean",
+        "physics_contacts_max",
+        "physics_min_distance_ratio",
+        "physics_max_penetration",
+        "physics_max_evader_speed",
+        "physics_max_herder_speed",
+        "physics_herder_impulse",
+    ):
         assert key in m
 
 
 def test_physics_section_in_toml(tmp_path):
     f = tmp_path / "s.toml"
-    f.write_text('[physics]\nevader_radius = 0.3\nherder_mode = "kinematic"\n'
-                 'walls = [[[0, 0], [1, 0]]]\narena = [[-50, -50], [50, -50], [0, 60]]\n')
+    f.write_text(
+        '[physics]\nevader_radius = 0.3\nherder_mode = "kinematic"\n'
+        "walls = [[[0, 0], [1, 0]]]\narena = [[-50, -50], [50, -50], [0, 60]]\n"
+    )
     s = load_scenario(f)
     assert s.physics.evader_radius == 0.3 and s.physics.herder_mode == "kinematic"
     assert s.physics.walls == (((0.0, 0.0), (1.0, 0.0)),) and len(s.physics.arena) == 3
     assert Scenario.from_dict(s.to_dict()) == s
 
 
-@pytest.mark.parametrize("key, value, needle", [
-    ("physics.herder_mode", "wheeled", "physics.herder_mode must be one of"),
-    ("physics.evader_radius", -0.1, "physics.evader_radius must be >= 0"),
-    ("physics.evader_mass", 0, "physics.evader_mass must be > 0"),
-    ("physics.substeps", 0, "physics.substeps must be >= 1"),
-    ("physics.model_rate", "always", "physics.model_rate must be one of"),
-    ("physics.walls", [[[0, 0], [1, 0], [2, 0]]], "must be a segment"),
-    ("physics.walls", [[0, 0]], "must be a pair [x, y]"),
-    ("physics.arena", [[0, 0], [1, 0]], "needs at least 3 points"),
-    ("physics.evader_elasticity", 2.0, "in [0, 1]"),
-    ("physics.radius", 1.0, "did you mean"),
-])
+@pytest.mark.parametrize(
+    "key, value, needle",
+    [
+        ("physics.herder_mode", "wheeled", "physics.herder_mode must be one of"),
+        ("physics.evader_radius", -0.1, "physics.evader_radius must be >= 0"),
+        ("physics.evader_mass", 0, "physics.evader_mass must be > 0"),
+        ("physics.substeps", 0, "physics.substeps must be >= 1"),
+        ("physics.model_rate", "always", "physics.model_rate must be one of"),
+        ("physics.walls", [[[0, 0], [1, 0], [2, 0]]], "must be a segment"),
+        ("physics.walls", [[0, 0]], "must be a pair [x, y]"),
+        ("physics.arena", [[0, 0], [1, 0]], "needs at least 3 points"),
+        ("physics.evader_elasticity", 2.0, "in [0, 1]"),
+        ("physics.radius", 1.0, "did you mean"),
+    ],
+)
 def test_bad_physics_parameters_are_config_errors(key, value, needle):
     with pytest.raises(ConfigError, match=None) as exc:
         Scenario().replace({key: value})
@@ -291,8 +342,10 @@ def test_bad_physics_parameters_are_config_errors(key, value, needle):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("model, m, n", [("inverse", 50, 4), ("inverse", 100, 5),
-                                         ("exponential", 100, 5), ("mix", 100, 5)])
+@pytest.mark.parametrize(
+    "model, m, n",
+    [("inverse", 50, 4), ("inverse", 100, 5), ("exponential", 100, 5), ("mix", 100, 5)],
+)
 def test_paper_cells_are_green_on_physics(model, m, n):
     s = Scenario().replace({"herd.model": model, "herd.count": m, "herders.count": n})
     assert Simulation(s).run().metrics["success"] == "green"
@@ -300,9 +353,16 @@ def test_paper_cells_are_green_on_physics(model, m, n):
 
 def test_contact_statistics_fast_path_equals_the_full_identity_path():
     # herders plough into a packed herd of big discs: herder contacts come and go
-    over = {"backend": "physics", "herd.model": "exponential", "herd.count": 120,
-            "herders.count": 4, "herders.radius": 18.0, "physics.evader_radius": 0.8,
-            "duration": 6.0, "seed": 3}
+    over = {
+        "backend": "physics",
+        "herd.model": "exponential",
+        "herd.count": 120,
+        "herders.count": 4,
+        "herders.radius": 18.0,
+        "physics.evader_radius": 0.8,
+        "duration": 6.0,
+        "seed": 3,
+    }
     stats = {}
     for full in (False, True):
         sim = Simulation(Scenario().replace(over))

@@ -17,23 +17,55 @@ from pathlib import Path
 import numpy as np
 
 PLUGINS = Path(__file__).parent / "plugins"
-FLAGS = ["--plugin", "toy_evader", "--plugin", "toy_controller", "--plugin", "toy_robot",
-         "--plugin", "toy_world"]
+FLAGS = [
+    "--plugin",
+    "toy_evader",
+    "--plugin",
+    "toy_controller",
+    "--plugin",
+    "toy_robot",
+    "--plugin",
+    "toy_world",
+]
 
 
 def physherd(*args: str, env: dict[str, str] | None = None) -> subprocess.CompletedProcess[str]:
     e = dict(os.environ, PYTHONPATH=os.pathsep.join([str(PLUGINS), os.environ.get("PYTHONPATH", "")]))
     e.update(env or {})
-    return subprocess.run([sys.executable, "-m", "physherd", *args], capture_output=True,
-                          text=True, env=e, timeout=300)
+    return subprocess.run(
+        [sys.executable, "-m", "physherd", *args],
+        capture_output=True,
+        text=True,
+        env=e,
+        timeout=300,
+    )
 
 
 def test_each_kind_runs_through_physherd_run(tmp_path):
     out = tmp_path / "run"
-    r = physherd(*FLAGS, "run", "--model", "square", "--controller", "behind", "--robot",
-                 "bangbang", "--backend", "windy", "--evaders", "20", "--herders", "3",
-                 "--duration", "4", "--set", "controller.behind_standoff=5",
-                 "--out", str(out), "--quiet")
+    r = physherd(
+        *FLAGS,
+        "run",
+        "--model",
+        "square",
+        "--controller",
+        "behind",
+        "--robot",
+        "bangbang",
+        "--backend",
+        "windy",
+        "--evaders",
+        "20",
+        "--herders",
+        "3",
+        "--duration",
+        "4",
+        "--set",
+        "controller.behind_standoff=5",
+        "--out",
+        str(out),
+        "--quiet",
+    )
     assert r.returncode == 0, r.stderr
     m = json.loads((out / "metrics.json").read_text())
     assert m["complete"] and m["backend"] == "windy" and m["controller"] == "behind"
@@ -51,14 +83,37 @@ def test_each_kind_runs_through_physherd_run(tmp_path):
 
 def test_each_kind_runs_through_physherd_sweep_and_table(tmp_path):
     out = tmp_path / "sweep"
-    r = physherd(*FLAGS, "sweep", "--models", "square,inverse", "--controllers",
-                 "implicit,behind", "--evaders", "12", "--herders", "3", "--seeds", "0",
-                 "--backend", "windy", "--duration", "2", "--jobs", "2", "--out", str(out),
-                 "--quiet")
+    r = physherd(
+        *FLAGS,
+        "sweep",
+        "--models",
+        "square,inverse",
+        "--controllers",
+        "implicit,behind",
+        "--evaders",
+        "12",
+        "--herders",
+        "3",
+        "--seeds",
+        "0",
+        "--backend",
+        "windy",
+        "--duration",
+        "2",
+        "--jobs",
+        "2",
+        "--out",
+        str(out),
+        "--quiet",
+    )
     assert r.returncode == 0, r.stderr
     names = sorted(p.name for p in out.iterdir() if (p / "metrics.json").exists())
-    assert names == ["inverse_m12_n3_seed0_windy", "inverse_m12_n3_seed0_windy_behind",
-                     "square_m12_n3_seed0_windy", "square_m12_n3_seed0_windy_behind"]
+    assert names == [
+        "inverse_m12_n3_seed0_windy",
+        "inverse_m12_n3_seed0_windy_behind",
+        "square_m12_n3_seed0_windy",
+        "square_m12_n3_seed0_windy_behind",
+    ]
     table = physherd(*FLAGS, "table", str(out))
     assert table.returncode == 0, table.stderr
     assert "windy, controller behind" in table.stdout and "windy, assignment paper" in table.stdout
@@ -66,15 +121,29 @@ def test_each_kind_runs_through_physherd_sweep_and_table(tmp_path):
 
 def test_plugins_from_the_environment_and_a_missing_one(tmp_path):
     env = {"PHYSHERD_PLUGINS": "toy_evader,toy_world"}
-    r = physherd("run", "--model", "square", "--backend", "windy", "--evaders", "10",
-                 "--herders", "3", "--duration", "1", "--out", str(tmp_path / "e"), "--quiet",
-                 env=env)
+    r = physherd(
+        "run",
+        "--model",
+        "square",
+        "--backend",
+        "windy",
+        "--evaders",
+        "10",
+        "--herders",
+        "3",
+        "--duration",
+        "1",
+        "--out",
+        str(tmp_path / "e"),
+        "--quiet",
+        env=env,
+    )
     assert r.returncode == 0, r.stderr
     bad = physherd("--plugin", "no_such_module", "run", "--duration", "1")
     assert bad.returncode == 2
     assert bad.stderr.strip().splitlines() == [
-        "physherd: error: plugin 'no_such_module' cannot be imported: "
-        "No module named 'no_such_module'"]
+        "physherd: error: plugin 'no_such_module' cannot be imported: No module named 'no_such_module'"
+    ]
 
 
 def test_unknown_component_names_get_one_line():

@@ -10,9 +10,15 @@ from physherd.runner import run_to_folder
 from physherd.scenario import Scenario
 
 
-@pytest.mark.parametrize("m, n, duration, every, float32", [
-    (20, 4, 20.0, 1, False), (120, 6, 8.0, 1, False), (60, 3, 20.0, 5, True), (1, 1, 4.0, 1, False),
-])
+@pytest.mark.parametrize(
+    "m, n, duration, every, float32",
+    [
+        (20, 4, 20.0, 1, False),
+        (120, 6, 8.0, 1, False),
+        (60, 3, 20.0, 5, True),
+        (1, 1, 4.0, 1, False),
+    ],
+)
 def test_trajectory_estimate_bounds_the_file(tmp_path, m, n, duration, every, float32):
     s = Scenario(duration=duration, backend="kinematic").replace({"herd.count": m, "herders.count": n})
     run_to_folder(s, tmp_path, record_every=every, float32=float32)

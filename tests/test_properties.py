@@ -11,13 +11,14 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from physherd.recorder import Recorder
-from physherd.scenario import HerdSpec, HerderSpec, Scenario
+from physherd.scenario import HerderSpec, HerdSpec, Scenario
 from physherd.simulation import Simulation
 
 from .placed_world import PlacedWorld
 
-SETTINGS = settings(max_examples=75, deadline=None, derandomize=True,
-                    suppress_health_check=[HealthCheck.too_slow])
+SETTINGS = settings(
+    max_examples=75, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
 REL = 1e-12  # floating tolerance of the speed limit, relative
 
 
@@ -40,8 +41,13 @@ def scenarios(draw):
         v_max=draw(st.sampled_from([0.5, 4.0, 20.0])),
     )
     steps = draw(st.integers(5, 40))
-    return Scenario(seed=draw(st.integers(0, 2**32 - 1)), duration=steps * 0.04,
-                    backend="kinematic", herd=herd, herders=herders)
+    return Scenario(
+        seed=draw(st.integers(0, 2**32 - 1)),
+        duration=steps * 0.04,
+        backend="kinematic",
+        herd=herd,
+        herders=herders,
+    )
 
 
 #: Coordinates from a coarse grid, so that coincident and collinear points are common.

@@ -62,8 +62,9 @@ def test_implicit_with_every_herder_active_is_the_papers_command():
 
 
 def _rollout(overrides, steps=150):
-    s = Scenario().replace({"backend": "kinematic", "herd.count": 60, "herders.count": 3,
-                            "seed": 4, **overrides})
+    s = Scenario().replace(
+        {"backend": "kinematic", "herd.count": 60, "herders.count": 3, "seed": 4, **overrides}
+    )
     sim = Simulation(s)
     sim.reset()
     out, free = [], []

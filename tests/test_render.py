@@ -8,17 +8,36 @@ import pytest
 
 from physherd.cli import main
 from physherd.errors import ConfigError
-from physherd.render import (FrameList, LiveVideo, VideoFile, VideoRenderer, VideoSettings,
-                             frame_count,
-                             load_run, render_run, scenario_evader_models)
-from physherd.render import style
+from physherd.render import (
+    FrameList,
+    LiveVideo,
+    VideoFile,
+    VideoRenderer,
+    VideoSettings,
+    frame_count,
+    load_run,
+    render_run,
+    scenario_evader_models,
+    style,
+)
 from physherd.render.frame import inner_box
 from physherd.render.instant import Instant
 from physherd.runner import run_to_folder
 from physherd.scenario import Scenario
 
-SMALL = ["--evaders", "20", "--herders", "3", "--seed", "1", "--backend", "kinematic",
-         "--duration", "8", "--quiet"]
+SMALL = [
+    "--evaders",
+    "20",
+    "--herders",
+    "3",
+    "--seed",
+    "1",
+    "--backend",
+    "kinematic",
+    "--duration",
+    "8",
+    "--quiet",
+]
 
 
 def small_scenario(**kw):
@@ -44,16 +63,33 @@ def decoded_frames(path):
         if not ok:
             break
         frames.append(f)
-    info = (int(cap.get(cv2.CAP_PROP_FRAME_COUNT)), int(cap.get(cv2.CAP_PROP_FRAME_WIDTH)),
-            int(cap.get(cv2.CAP_PROP_FRAME_HEIGHT)))
+    info = (
+        int(cap.get(cv2.CAP_PROP_FRAME_COUNT)),
+        int(cap.get(cv2.CAP_PROP_FRAME_WIDTH)),
+        int(cap.get(cv2.CAP_PROP_FRAME_HEIGHT)),
+    )
     cap.release()
     return frames, info
 
 
 def test_run_video_has_expected_frame_count_and_size(tmp_path):
     video = tmp_path / "v.mp4"
-    code = main(["run", *SMALL, "--out", str(tmp_path / "r"), "--video", str(video),
-                 "--speed", "2", "--fps", "10", "--size", "320x240"])
+    code = main(
+        [
+            "run",
+            *SMALL,
+            "--out",
+            str(tmp_path / "r"),
+            "--video",
+            str(video),
+            "--speed",
+            "2",
+            "--fps",
+            "10",
+            "--size",
+            "320x240",
+        ]
+    )
     assert code == 0
     expected = frame_count(8.0, 2.0, 10.0)
     assert expected == 41  # t_k = 0, 0.2, ..., 8.0 s
@@ -65,8 +101,7 @@ def test_run_video_has_expected_frame_count_and_size(tmp_path):
 
 def test_render_saved_run_video(saved_run, tmp_path):
     video = tmp_path / "saved.mp4"
-    assert main(["render", str(saved_run), "--video", str(video), "--speed", "4",
-                 "--size", "480x270"]) == 0
+    assert main(["render", str(saved_run), "--video", str(video), "--speed", "4", "--size", "480x270"]) == 0
     frames, (count, w, h) = decoded_frames(video)
     assert count == len(frames) == frame_count(8.0, 4.0, 25.0) == 51
     assert (w, h) == (480, 270)
@@ -119,18 +154,14 @@ def test_herder_pixel_has_herder_colour(saved_run, tmp_path, camera):
                 assert np.abs(frame[y, x].astype(int) - herder).max() < 40
 
 
-@pytest.mark.parametrize("record_every, float32, camera", [(1, False, "fit"),
-                                                          (3, True, "follow")])
-def test_saved_run_renders_the_same_frames_as_the_live_run(tmp_path, record_every, float32,
-                                                           camera):
+@pytest.mark.parametrize("record_every, float32, camera", [(1, False, "fit"), (3, True, "follow")])
+def test_saved_run_renders_the_same_frames_as_the_live_run(tmp_path, record_every, float32, camera):
     s = small_scenario(**{"herd.model": "mix"})
     settings = VideoSettings(speed=1.0, fps=10.0, size=(480, 270), trail=2.0, camera=camera)
     live_sink = FrameList()
-    live = LiveVideo(s, None, settings, record_every=record_every, float32=float32,
-                     sink=live_sink)
+    live = LiveVideo(s, None, settings, record_every=record_every, float32=float32, sink=live_sink)
     assert live.error is None
-    result = run_to_folder(s, tmp_path, record_every=record_every, float32=float32,
-                           on_step=live.on_step)
+    result = run_to_folder(s, tmp_path, record_every=record_every, float32=float32, on_step=live.on_step)
     assert live.close() == len(live_sink.frames) == frame_count(8.0, 1.0, 10.0)
     saved_sink = FrameList()
     render_run(load_run(tmp_path), saved_sink, settings)
@@ -166,16 +197,19 @@ def test_video_path_that_is_a_folder(tmp_path, capsys):
     assert (out / "metrics.json").is_file()
 
 
-@pytest.mark.parametrize("args, needle", [
-    (["--video", "v.avi"], "must end in .mp4"),
-    (["--video", "v.mp4", "--size", "big"], "--size must be WIDTHxHEIGHT"),
-    (["--video", "v.mp4", "--size", "321x240"], "--size must be even"),
-    (["--video", "v.mp4", "--speed", "0"], "--speed must be a number > 0"),
-    (["--video", "v.mp4", "--trail", "-1"], "--trail must be a number >= 0"),
-    ([], "nothing to render"),
-    (["--figure", "f.jpg"], "must end in .png"),
-    (["--assignment-figure", "a.png", "--time", "99"], "--time must be within the run"),
-])
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["--video", "v.avi"], "must end in .mp4"),
+        (["--video", "v.mp4", "--size", "big"], "--size must be WIDTHxHEIGHT"),
+        (["--video", "v.mp4", "--size", "321x240"], "--size must be even"),
+        (["--video", "v.mp4", "--speed", "0"], "--speed must be a number > 0"),
+        (["--video", "v.mp4", "--trail", "-1"], "--trail must be a number >= 0"),
+        ([], "nothing to render"),
+        (["--figure", "f.jpg"], "must end in .png"),
+        (["--assignment-figure", "a.png", "--time", "99"], "--time must be within the run"),
+    ],
+)
 def test_render_bad_input(saved_run, tmp_path, capsys, monkeypatch, args, needle):
     monkeypatch.chdir(tmp_path)
     assert main(["render", str(saved_run), *args]) == 2
@@ -190,6 +224,7 @@ def test_render_missing_run(tmp_path, capsys):
 
 def test_h264_without_pyav_is_a_clear_error(saved_run, tmp_path, capsys, monkeypatch):
     import sys
+
     monkeypatch.setitem(sys.modules, "av", None)  # import av -> ImportError
     video = tmp_path / "h.mp4"
     assert main(["render", str(saved_run), "--video", str(video), "--codec", "h264"]) == 2
@@ -200,8 +235,23 @@ def test_h264_without_pyav_is_a_clear_error(saved_run, tmp_path, capsys, monkeyp
 def test_h264_video(saved_run, tmp_path):
     av = pytest.importorskip("av")
     video = tmp_path / "h.mp4"
-    assert main(["render", str(saved_run), "--video", str(video), "--codec", "h264",
-                 "--speed", "4", "--size", "480x270"]) == 0
+    assert (
+        main(
+            [
+                "render",
+                str(saved_run),
+                "--video",
+                str(video),
+                "--codec",
+                "h264",
+                "--speed",
+                "4",
+                "--size",
+                "480x270",
+            ]
+        )
+        == 0
+    )
     with av.open(str(video)) as c:
         stream = c.streams.video[0]
         assert stream.codec_context.name == "h264"
@@ -219,8 +269,18 @@ def test_frames_show_the_nearest_instant():
     r.drawer.draw = lambda inst, history: np.array([inst.t])
     z = np.zeros((0,), dtype=np.intp)
     for t in times:
-        r.feed(Instant(float(t), rng.normal(size=(20, 2)), rng.normal(size=(3, 2)),
-                       np.zeros(2), z, z, np.zeros((0, 2)), z))
+        r.feed(
+            Instant(
+                float(t),
+                rng.normal(size=(20, 2)),
+                rng.normal(size=(3, 2)),
+                np.zeros(2),
+                z,
+                z,
+                np.zeros((0, 2)),
+                z,
+            )
+        )
     r.close()
     shown = np.array([f[0] for f in sink.frames])
     tk = np.arange(len(shown)) * settings.speed / settings.fps
@@ -238,8 +298,21 @@ def test_scenario_evader_models_match_the_run(saved_run):
 
 def test_figures(saved_run, tmp_path, capsys):
     fig, asg = tmp_path / "traj.png", tmp_path / "asg.png"
-    assert main(["render", str(saved_run), "--figure", str(fig), "--assignment-figure", str(asg),
-                 "--time", "4.01"]) == 0
+    assert (
+        main(
+            [
+                "render",
+                str(saved_run),
+                "--figure",
+                str(fig),
+                "--assignment-figure",
+                str(asg),
+                "--time",
+                "4.01",
+            ]
+        )
+        == 0
+    )
     assert "t = 4 s" in capsys.readouterr().out
     for p in (fig, asg):
         img = cv2.imread(str(p))
@@ -255,10 +328,13 @@ def test_settings_validation():
     assert frame_count(400.0, 10.0, 25.0) == 1001
 
 
-@pytest.mark.parametrize("args, needle", [
-    (["--video", "v.avi"], "must end in .mp4"),
-    (["--video", "v.mp4", "--fps", "-1"], "--fps must be a number > 0"),
-])
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["--video", "v.avi"], "must end in .mp4"),
+        (["--video", "v.mp4", "--fps", "-1"], "--fps must be a number > 0"),
+    ],
+)
 def test_run_bad_video_flags_fail_before_simulating(tmp_path, capsys, monkeypatch, args, needle):
     monkeypatch.chdir(tmp_path)
     assert main(["run", *SMALL, "--out", str(tmp_path / "r"), *args]) == 2
@@ -268,9 +344,23 @@ def test_run_bad_video_flags_fail_before_simulating(tmp_path, capsys, monkeypatc
 
 def test_run_h264_without_pyav_fails_before_simulating(tmp_path, capsys, monkeypatch):
     import sys
+
     monkeypatch.setitem(sys.modules, "av", None)
-    assert main(["run", *SMALL, "--out", str(tmp_path / "r"), "--video",
-                 str(tmp_path / "v.mp4"), "--codec", "h264"]) == 2
+    assert (
+        main(
+            [
+                "run",
+                *SMALL,
+                "--out",
+                str(tmp_path / "r"),
+                "--video",
+                str(tmp_path / "v.mp4"),
+                "--codec",
+                "h264",
+            ]
+        )
+        == 2
+    )
     assert "needs PyAV" in capsys.readouterr().err
     assert not (tmp_path / "r").exists()
 
@@ -317,8 +407,7 @@ def _frames_with_cameras(run, settings):
 def packed_run(tmp_path_factory):
     # the herd packs within a few metres while the herders stay ~20 m away
     out = tmp_path_factory.mktemp("packed")
-    s = Scenario().replace({"herd.count": 50, "herders.count": 4, "duration": 60.0,
-                            "backend": "kinematic"})
+    s = Scenario().replace({"herd.count": 50, "herders.count": 4, "duration": 60.0, "backend": "kinematic"})
     run_to_folder(s, out, record_every=5)
     return load_run(out)
 
@@ -369,8 +458,16 @@ def test_arena_walls_are_drawn():
     drawer = FrameDrawer(s, np.zeros(20, dtype=int), settings)
     rng = np.random.default_rng(0)
     z = np.zeros(0, dtype=np.intp)
-    inst = Instant(0.0, rng.normal(20.0, 5.0, (20, 2)), np.array([[0.0, 60.0]] * 4),
-                   np.array([-35.0, -35.0]), z, z, np.zeros((0, 2)), z)
+    inst = Instant(
+        0.0,
+        rng.normal(20.0, 5.0, (20, 2)),
+        np.array([[0.0, 60.0]] * 4),
+        np.array([-35.0, -35.0]),
+        z,
+        z,
+        np.zeros((0, 2)),
+        z,
+    )
     history = History(s, 0.0)
     history.add(inst)
     frame = drawer.draw(inst, history)

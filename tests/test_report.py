@@ -15,8 +15,22 @@ from physherd.report import L_mu_series, chi_series
 
 from .browser import load_page
 
-RUN = ["run", "--evaders", "20", "--herders", "3", "--seed", "1", "--backend", "kinematic",
-       "--duration", "12", "--quiet", "--set", "metrics.window=[0.25, 1.0]"]
+RUN = [
+    "run",
+    "--evaders",
+    "20",
+    "--herders",
+    "3",
+    "--seed",
+    "1",
+    "--backend",
+    "kinematic",
+    "--duration",
+    "12",
+    "--quiet",
+    "--set",
+    "metrics.window=[0.25, 1.0]",
+]
 
 
 @pytest.fixture(scope="module")
@@ -29,15 +43,39 @@ def run_dir(tmp_path_factory):
 @pytest.fixture(scope="module")
 def sweep_dir(tmp_path_factory):
     out = tmp_path_factory.mktemp("sweep")
-    assert main(["sweep", "--models", "inverse", "--evaders", "10", "--herders", "3,4",
-                 "--seeds", "0-1", "--backend", "kinematic", "--duration", "10", "--quiet",
-                 "--out", str(out)]) == 0
+    assert (
+        main(
+            [
+                "sweep",
+                "--models",
+                "inverse",
+                "--evaders",
+                "10",
+                "--herders",
+                "3,4",
+                "--seeds",
+                "0-1",
+                "--backend",
+                "kinematic",
+                "--duration",
+                "10",
+                "--quiet",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     return out
 
 
 def test_chi_counts_evaders_within_the_radius():
-    ev = np.array([[[0.0, 0.0], [3.0, 4.0], [10.0, 0.0]],      # distances 0, 5, 10
-                   [[1.0, 1.0], [1.0, 1.0], [1.0, 1.0]]])
+    ev = np.array(
+        [
+            [[0.0, 0.0], [3.0, 4.0], [10.0, 0.0]],  # distances 0, 5, 10
+            [[1.0, 1.0], [1.0, 1.0], [1.0, 1.0]],
+        ]
+    )
     ref = np.array([[0.0, 0.0], [100.0, 0.0]])
     assert chi_series(ev, ref, 5.0).tolist() == [2 / 3, 0.0]
 
@@ -57,8 +95,7 @@ def test_L_mu_series_ends_at_the_runs_L_mu(run_dir):
     run = load_run(run_dir)
     m = json.loads((run_dir / "metrics.json").read_text())
     a = run.arrays
-    lmu = L_mu_series(run.t, np.asarray(a["evaders"]), np.asarray(a["reference"]),
-                      tuple(m["window"]))
+    lmu = L_mu_series(run.t, np.asarray(a["evaders"]), np.asarray(a["reference"]), tuple(m["window"]))
     assert lmu[-1] == pytest.approx(m["L_mu"], rel=1e-9)
 
 
@@ -103,10 +140,13 @@ def test_sweep_report_links_every_run(sweep_dir):
     assert errors == []
 
 
-@pytest.mark.parametrize("args, needle", [
-    (["--out", "r.txt"], "must end in .html"),
-    (["--video", "nowhere.mp4"], "no such file"),
-])
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["--out", "r.txt"], "must end in .html"),
+        (["--video", "nowhere.mp4"], "no such file"),
+    ],
+)
 def test_report_bad_input(run_dir, tmp_path, monkeypatch, capsys, args, needle):
     monkeypatch.chdir(tmp_path)
     assert main(["report", str(run_dir), *args]) == 2

@@ -97,8 +97,12 @@ def test_holonomic_run_equals_the_paper_run_bit_for_bit():
 
 
 def test_unicycle_run_records_headings_consistent_with_motion():
-    s = Scenario(backend="kinematic", duration=20.0, herd=HerdSpec(count=30),
-                 robot=RobotSpec(model="unicycle"))
+    s = Scenario(
+        backend="kinematic",
+        duration=20.0,
+        herd=HerdSpec(count=30),
+        robot=RobotSpec(model="unicycle"),
+    )
     rec = Recorder(s.steps, 30, 4, np.zeros(30))
     res = Simulation(s).run(recorder=rec)
     a = rec.arrays()
@@ -120,8 +124,12 @@ def test_robot_spec_validation():
 
 
 def _physics_unicycle_sim(duration=20.0, m=40, **physics):
-    overrides = {"backend": "physics", "duration": duration, "herd.count": m,
-                 "robot.model": "unicycle"}
+    overrides = {
+        "backend": "physics",
+        "duration": duration,
+        "herd.count": m,
+        "robot.model": "unicycle",
+    }
     overrides.update({f"physics.{k}": v for k, v in physics.items()})
     return Simulation(Scenario().replace(overrides))
 
@@ -164,8 +172,9 @@ def test_renderer_draws_the_recorded_heading(tmp_path):
     from physherd.render.instant import load_run
     from physherd.runner import run_to_folder
 
-    s = Scenario().replace({"backend": "kinematic", "duration": 4.0, "herd.count": 20,
-                            "robot.model": "unicycle"})
+    s = Scenario().replace(
+        {"backend": "kinematic", "duration": 4.0, "herd.count": 20, "robot.model": "unicycle"}
+    )
     run_to_folder(s, tmp_path / "r")
     run = load_run(tmp_path / "r")
     hist = History(run.scenario, trail=2.0)

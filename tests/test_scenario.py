@@ -34,26 +34,37 @@ def test_initial_state_is_seeded_and_herders_on_circle():
 
 def test_toml_loading_and_overrides(tmp_path):
     f = tmp_path / "s.toml"
-    f.write_text('seed = 3\nduration = 80.0\n[herd]\nmodel = "mix"\ncount = 120\n'
-                 'mean = [1.0, 2.0]\n[controller]\nmodel = "full"\n')
+    f.write_text(
+        'seed = 3\nduration = 80.0\n[herd]\nmodel = "mix"\ncount = 120\n'
+        'mean = [1.0, 2.0]\n[controller]\nmodel = "full"\n'
+    )
     s = load_scenario(f)
-    assert (s.seed, s.duration, s.herd.model, s.herd.count, s.herd.mean) == (3, 80.0, "mix", 120, (1.0, 2.0))
+    assert (s.seed, s.duration, s.herd.model, s.herd.count, s.herd.mean) == (
+        3,
+        80.0,
+        "mix",
+        120,
+        (1.0, 2.0),
+    )
     assert s.controller.model == "full" and s.herders.count == 4
     t = s.replace({"herders.count": 6, "seed": 9})
     assert t.herders.count == 6 and t.seed == 9 and t.herd.count == 120
     assert Scenario.from_dict(s.to_dict()) == s
 
 
-@pytest.mark.parametrize("text, needle", [
-    ('[herd]\nmodle = "mix"\n', "did you mean 'herd.model'"),
-    ('sead = 1\n', "did you mean 'seed'"),
-    ('[herd]\ncount = 0\n', "herd.count must be >= 1"),
-    ('[herd]\nmodel = "inverze"\n', "did you mean 'inverse'"),
-    ('duration = -1.0\n', "duration must be > 0"),
-    ('[herd]\nmean = [1.0]\n', "herd.mean must be a pair"),
-    ('[herd\n', "not valid TOML"),
-    ('[controller]\nH = nan\n', "controller.H must be finite"),
-])
+@pytest.mark.parametrize(
+    "text, needle",
+    [
+        ('[herd]\nmodle = "mix"\n', "did you mean 'herd.model'"),
+        ("sead = 1\n", "did you mean 'seed'"),
+        ("[herd]\ncount = 0\n", "herd.count must be >= 1"),
+        ('[herd]\nmodel = "inverze"\n', "did you mean 'inverse'"),
+        ("duration = -1.0\n", "duration must be > 0"),
+        ("[herd]\nmean = [1.0]\n", "herd.mean must be a pair"),
+        ("[herd\n", "not valid TOML"),
+        ("[controller]\nH = nan\n", "controller.H must be finite"),
+    ],
+)
 def test_bad_scenario_files_raise_config_error(tmp_path, text, needle):
     f = tmp_path / "bad.toml"
     f.write_text(text)
@@ -73,9 +84,15 @@ def test_reference_is_continuous_and_differentiates_correctly():
     np.testing.assert_array_equal(r.position(10.0), [-35.0, -35.0])
     for t in (170.0, 250.0, 399.0):
         h = 1e-5
-        np.testing.assert_allclose((r.position(t + h) - r.position(t - h)) / (2 * h), r.velocity(t), rtol=1e-6)
-        np.testing.assert_allclose((r.velocity(t + h) - r.velocity(t - h)) / (2 * h), r.acceleration(t),
-                                   rtol=1e-5, atol=1e-9)
+        np.testing.assert_allclose(
+            (r.position(t + h) - r.position(t - h)) / (2 * h), r.velocity(t), rtol=1e-6
+        )
+        np.testing.assert_allclose(
+            (r.velocity(t + h) - r.velocity(t - h)) / (2 * h),
+            r.acceleration(t),
+            rtol=1e-5,
+            atol=1e-9,
+        )
     np.testing.assert_allclose(r.velocity(200.0), [-0.2, 0.5 * np.cos(20.0)])
 
 

@@ -21,9 +21,29 @@ def _start(out):
     """`python -m physherd run` with stderr on a pseudo-terminal, so it draws its progress bar."""
     master, slave = pty.openpty()
     proc = subprocess.Popen(
-        [sys.executable, "-m", "physherd", "run", "--backend", "kinematic", "--evaders", "12",
-         "--herders", "3", "--duration", str(DURATION), "--seed", "2", "--out", str(out)],
-        stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=slave, text=True)
+        [
+            sys.executable,
+            "-m",
+            "physherd",
+            "run",
+            "--backend",
+            "kinematic",
+            "--evaders",
+            "12",
+            "--herders",
+            "3",
+            "--duration",
+            str(DURATION),
+            "--seed",
+            "2",
+            "--out",
+            str(out),
+        ],
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.PIPE,
+        stderr=slave,
+        text=True,
+    )
     os.close(slave)
     return proc, master
 

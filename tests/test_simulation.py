@@ -8,21 +8,31 @@ import numpy as np
 import pytest
 
 from physherd.recorder import Recorder
-from physherd.scenario import HerdSpec, HerderSpec, Scenario
+from physherd.scenario import HerderSpec, HerdSpec, Scenario
 from physherd.simulation import Simulation
 
 
 def rollout(scenario, record_every=1):
     sim = Simulation(scenario)
-    rec = Recorder(scenario.steps, scenario.herd.count, scenario.herders.count,
-                   np.zeros(scenario.herd.count), record_every)
+    rec = Recorder(
+        scenario.steps,
+        scenario.herd.count,
+        scenario.herders.count,
+        np.zeros(scenario.herd.count),
+        record_every,
+    )
     res = sim.run(recorder=rec)
     return res, rec.arrays()
 
 
 def short(model="mix", m=40, n=4, seed=0, duration=20.0):
-    return Scenario(seed=seed, duration=duration, backend="kinematic",
-                    herd=HerdSpec(model=model, count=m), herders=HerderSpec(count=n))
+    return Scenario(
+        seed=seed,
+        duration=duration,
+        backend="kinematic",
+        herd=HerdSpec(model=model, count=m),
+        herders=HerderSpec(count=n),
+    )
 
 
 def test_same_seed_same_trajectory_bit_for_bit():
@@ -68,7 +78,7 @@ def test_trajectory_layout():
     off = arr["hull_offsets"]
     assert off[0] == 0 and off[-1] == len(arr["hull_vertices"]) == len(arr["hull_labels"])
     k = 4
-    hull = arr["hull_vertices"][off[k]:off[k + 1]]
+    hull = arr["hull_vertices"][off[k] : off[k + 1]]
     ctl = arr["controlled"][k]
     assert set(ctl[ctl >= 0]) <= set(hull)
     assert res.metrics["steps"] == 100
@@ -96,12 +106,14 @@ def test_paper_illustrative_experiment_is_green():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("model, m, n, expected", [
-    ("exponential", 300, 6, {"green"}),
-    ("mix", 100, 5, {"green"}),
-    ("inverse", 200, 3, {"yellow", "red"}),
-])
+@pytest.mark.parametrize(
+    "model, m, n, expected",
+    [
+        ("exponential", 300, 6, {"green"}),
+        ("mix", 100, 5, {"green"}),
+        ("inverse", 200, 3, {"yellow", "red"}),
+    ],
+)
 def test_paper_cells(model, m, n, expected):
-    s = Scenario(backend="kinematic", herd=HerdSpec(model=model, count=m),
-                 herders=HerderSpec(count=n))
+    s = Scenario(backend="kinematic", herd=HerdSpec(model=model, count=m), herders=HerderSpec(count=n))
     assert Simulation(s).run().metrics["success"] in expected

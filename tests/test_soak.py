@@ -27,8 +27,10 @@ OVERLAP_BOUND = 1.5
 
 pytestmark = [
     pytest.mark.slow,
-    pytest.mark.skipif("physics" not in physherd.registry.WORLDS,
-                       reason="the 'physics' backend is not registered in physherd.registry.WORLDS"),
+    pytest.mark.skipif(
+        "physics" not in physherd.registry.WORLDS,
+        reason="the 'physics' backend is not registered in physherd.registry.WORLDS",
+    ),
 ]
 
 
@@ -42,8 +44,16 @@ def _worst_overlap(evaders: np.ndarray, radius: float) -> float:
 
 @pytest.mark.parametrize("model, seed", [("inverse", 0), ("exponential", 1), ("mix", 2)])
 def test_soak_400s_physics_300_evaders(model, seed, tmp_path):
-    s = Scenario().replace({"seed": seed, "backend": "physics", "duration": 400.0,
-                            "herd.model": model, "herd.count": 300, "herders.count": 6})
+    s = Scenario().replace(
+        {
+            "seed": seed,
+            "backend": "physics",
+            "duration": 400.0,
+            "herd.model": model,
+            "herd.count": 300,
+            "herders.count": 6,
+        }
+    )
     res = run_to_folder(s, tmp_path)
     assert res.complete, res.error
     m = res.metrics
@@ -57,9 +67,11 @@ def test_soak_400s_physics_300_evaders(model, seed, tmp_path):
     slop = m["physics_slop"]
     radius = s.physics.evader_radius
     overlap = _worst_overlap(evaders, radius)
-    print(f"{model} seed {seed}: L_mu {m['L_mu']:.3g} m, L_sigma {m['L_sigma']:.3g} m^2, "
-          f"{m['success']}; worst evader overlap {overlap:.4g} m (recorded instants), "
-          f"max penetration {m['physics_max_penetration']:.4g} m (sub-steps), slop {slop:.4g} m, "
-          f"bound {OVERLAP_BOUND * slop:.4g} m, wall {m['wall_seconds']:.0f} s")
+    print(
+        f"{model} seed {seed}: L_mu {m['L_mu']:.3g} m, L_sigma {m['L_sigma']:.3g} m^2, "
+        f"{m['success']}; worst evader overlap {overlap:.4g} m (recorded instants), "
+        f"max penetration {m['physics_max_penetration']:.4g} m (sub-steps), slop {slop:.4g} m, "
+        f"bound {OVERLAP_BOUND * slop:.4g} m, wall {m['wall_seconds']:.0f} s"
+    )
     assert overlap <= m["physics_max_penetration"] + 1e-12  # the statistic covers every instant
     assert m["physics_max_penetration"] <= OVERLAP_BOUND * slop

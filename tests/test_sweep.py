@@ -13,12 +13,32 @@ import pytest
 from physherd.cli import main
 from physherd.errors import ConfigError
 from physherd.scenario import Scenario
-from physherd.sweep import (RunTask, clean_stale, execute, expand_grid, is_done, parse_seeds,
-                            pending, run_name)
+from physherd.sweep import (
+    RunTask,
+    clean_stale,
+    execute,
+    expand_grid,
+    is_done,
+    parse_seeds,
+    pending,
+    run_name,
+)
 
 # tiny runs: 2 s simulated, a handful of evaders
-GRID = ["--models", "inverse,mix", "--evaders", "8,12", "--herders", "3", "--seeds", "0-1",
-        "--duration", "2", "--backend", "kinematic"]
+GRID = [
+    "--models",
+    "inverse,mix",
+    "--evaders",
+    "8,12",
+    "--herders",
+    "3",
+    "--seeds",
+    "0-1",
+    "--duration",
+    "2",
+    "--backend",
+    "kinematic",
+]
 N_RUNS = 8
 
 
@@ -42,8 +62,10 @@ def metrics_of(out):
 
 def stamps(out):
     """name -> (inode, mtime_ns) of each finished run's metrics.json."""
-    return {p.name: ((p / "metrics.json").stat().st_ino, (p / "metrics.json").stat().st_mtime_ns)
-            for p in run_folders(out)}
+    return {
+        p.name: ((p / "metrics.json").stat().st_ino, (p / "metrics.json").stat().st_mtime_ns)
+        for p in run_folders(out)
+    }
 
 
 def wait_for_runs(proc, out, count, timeout=240):
@@ -66,9 +88,16 @@ def test_parse_seeds():
 
 def test_expand_grid_names_every_combination(tmp_path):
     base = Scenario(backend="kinematic")
-    tasks = expand_grid(base, tmp_path, models=["inverse", "exponential", "mix"],
-                        evaders=[10, 50, 100, 200, 300], herders=[3, 4, 5, 6], seeds=[0, 1],
-                        backends=["kinematic"], assignments=["paper", "consistent"])
+    tasks = expand_grid(
+        base,
+        tmp_path,
+        models=["inverse", "exponential", "mix"],
+        evaders=[10, 50, 100, 200, 300],
+        herders=[3, 4, 5, 6],
+        seeds=[0, 1],
+        backends=["kinematic"],
+        assignments=["paper", "consistent"],
+    )
     assert len(tasks) == 3 * 5 * 4 * 2 * 2 == len({t.name for t in tasks})
     s = base.replace({"herd.model": "mix", "herd.count": 200, "herders.count": 5, "seed": 3})
     assert run_name(s) == "mix_m200_n5_seed3_kinematic"
@@ -76,8 +105,15 @@ def test_expand_grid_names_every_combination(tmp_path):
     t = next(t for t in tasks if t.name == "exponential_m100_n4_seed1_kinematic_consistent")
     assert t.scenario["herd"]["count"] == 100 and t.scenario["controller"]["assignment"] == "consistent"
     with pytest.raises(ConfigError, match="herd.model"):
-        expand_grid(Scenario(), tmp_path, models=["sheep"], evaders=[10], herders=[3], seeds=[0],
-                    backends=["kinematic"])
+        expand_grid(
+            Scenario(),
+            tmp_path,
+            models=["sheep"],
+            evaders=[10],
+            herders=[3],
+            seeds=[0],
+            backends=["kinematic"],
+        )
 
 
 def test_sweep_then_resume_runs_nothing(tmp_path, capsys):
@@ -95,9 +131,28 @@ def test_sweep_then_resume_runs_nothing(tmp_path, capsys):
 
 
 def test_trajectory_flag_keeps_trajectories(tmp_path):
-    assert main(["sweep", "--models", "inverse", "--evaders", "6", "--herders", "3",
-                 "--duration", "1", "--backend", "kinematic", "--trajectory", "--out",
-                 str(tmp_path), "--quiet"]) == 0
+    assert (
+        main(
+            [
+                "sweep",
+                "--models",
+                "inverse",
+                "--evaders",
+                "6",
+                "--herders",
+                "3",
+                "--duration",
+                "1",
+                "--backend",
+                "kinematic",
+                "--trajectory",
+                "--out",
+                str(tmp_path),
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     assert (tmp_path / "inverse_m6_n3_seed0_kinematic" / "trajectory.npz").is_file()
 
 
@@ -105,10 +160,34 @@ def test_killed_sweep_resumes_without_repeating_finished_runs(tmp_path):
     """SIGKILL a sweep after some runs finished; the rerun only runs the missing ones."""
     out = tmp_path / "killed"
     # runs long enough (about a second each) that the kill lands mid-sweep
-    grid = ["--models", "inverse,mix", "--evaders", "20,30", "--herders", "3", "--seeds", "0-1",
-            "--duration", "12", "--backend", "kinematic"]
-    proc = subprocess.Popen([sys.executable, "-m", "physherd", "sweep", *grid, "--jobs", "1",
-                             "--out", str(out), "--quiet"])
+    grid = [
+        "--models",
+        "inverse,mix",
+        "--evaders",
+        "20,30",
+        "--herders",
+        "3",
+        "--seeds",
+        "0-1",
+        "--duration",
+        "12",
+        "--backend",
+        "kinematic",
+    ]
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "physherd",
+            "sweep",
+            *grid,
+            "--jobs",
+            "1",
+            "--out",
+            str(out),
+            "--quiet",
+        ]
+    )
     wait_for_runs(proc, out, 2)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
@@ -129,10 +208,34 @@ def test_killed_sweep_resumes_without_repeating_finished_runs(tmp_path):
 
 def test_sigint_stops_a_parallel_sweep_and_it_resumes(tmp_path):
     out = tmp_path / "int"
-    grid = ["--models", "inverse", "--evaders", "20,30,40", "--herders", "3,4", "--duration", "12",
-            "--backend", "kinematic"]
-    proc = subprocess.Popen([sys.executable, "-m", "physherd", "sweep", *grid, "--jobs", "2",
-                             "--out", str(out), "--quiet"], stderr=subprocess.PIPE, text=True)
+    grid = [
+        "--models",
+        "inverse",
+        "--evaders",
+        "20,30,40",
+        "--herders",
+        "3,4",
+        "--duration",
+        "12",
+        "--backend",
+        "kinematic",
+    ]
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "physherd",
+            "sweep",
+            *grid,
+            "--jobs",
+            "2",
+            "--out",
+            str(out),
+            "--quiet",
+        ],
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     wait_for_runs(proc, out, 1)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
@@ -157,8 +260,10 @@ def test_a_failing_run_does_not_stop_the_sweep(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(physherd.runner, "run_to_folder", flaky)
     assert sweep(tmp_path) == 1
     failures = json.loads((tmp_path / "failures.json").read_text())
-    assert sorted(f["name"] for f in failures) == ["inverse_m12_n3_seed1_kinematic",
-                                                   "mix_m12_n3_seed1_kinematic"]
+    assert sorted(f["name"] for f in failures) == [
+        "inverse_m12_n3_seed1_kinematic",
+        "mix_m12_n3_seed1_kinematic",
+    ]
     assert "RuntimeError: boom" in failures[0]["error"]
     assert len(run_folders(tmp_path)) == N_RUNS - 2
     assert "6 runs done, 2 failed" in capsys.readouterr().out
@@ -190,8 +295,9 @@ def test_clean_stale_removes_only_dead_temporaries(tmp_path):
     import socket
 
     host = socket.gethostname()
-    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
-                          capture_output=True, text=True).stdout.strip()
+    dead = subprocess.run(
+        [sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True
+    ).stdout.strip()
     (tmp_path / f".a.tmp-{host}-{dead}-abcd").mkdir()
     alive = tmp_path / f".b.tmp-{host}-{os.getpid()}-abcd"
     alive.mkdir()
@@ -199,19 +305,35 @@ def test_clean_stale_removes_only_dead_temporaries(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == [alive.name]
 
 
-@pytest.mark.parametrize("args, needle", [
-    (["--seeds", "4-1"], "empty range"),
-    (["--models", "sheep"], "herd.model must be one of"),
-    (["--evaders", "0"], "--evaders must be >= 1"),
-    (["--backend", "lego"], "backend must be one of"),
-    (["--assignment", "magic"], "controller.assignment must be one of"),
-    (["--jobs", "0"], "--jobs must be >= 1"),
-    (["--scheduler", "tcp://x:1"], "only used with --executor dask"),
-    (["--set", "herd.nope=1"], "unknown key"),
-])
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["--seeds", "4-1"], "empty range"),
+        (["--models", "sheep"], "herd.model must be one of"),
+        (["--evaders", "0"], "--evaders must be >= 1"),
+        (["--backend", "lego"], "backend must be one of"),
+        (["--assignment", "magic"], "controller.assignment must be one of"),
+        (["--jobs", "0"], "--jobs must be >= 1"),
+        (["--scheduler", "tcp://x:1"], "only used with --executor dask"),
+        (["--set", "herd.nope=1"], "unknown key"),
+    ],
+)
 def test_bad_sweep_input_is_one_line_exit_2(tmp_path, args, needle):
-    r = subprocess.run([sys.executable, "-m", "physherd", "sweep", "--out", str(tmp_path / "o"),
-                        "--duration", "1", *args], capture_output=True, text=True)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "physherd",
+            "sweep",
+            "--out",
+            str(tmp_path / "o"),
+            "--duration",
+            "1",
+            *args,
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 2, r.stderr
     assert needle in r.stderr and len(r.stderr.strip().splitlines()) == 1
     assert "Traceback" not in r.stderr
@@ -220,17 +342,32 @@ def test_bad_sweep_input_is_one_line_exit_2(tmp_path, args, needle):
 def test_dask_executor_gives_the_local_metrics(tmp_path):
     distributed = pytest.importorskip("distributed")
     assert sweep(tmp_path / "local") == 0
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
-                                  dashboard_address=None) as cluster:
-        assert sweep(tmp_path / "dask", "--executor", "dask",
-                     "--scheduler", cluster.scheduler_address) == 0
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None
+    ) as cluster:
+        assert sweep(tmp_path / "dask", "--executor", "dask", "--scheduler", cluster.scheduler_address) == 0
     local, dask = metrics_of(tmp_path / "local"), metrics_of(tmp_path / "dask")
     assert len(local) == N_RUNS and local == dask
 
 
 def test_dask_scheduler_unreachable_is_a_clear_error(tmp_path):
     pytest.importorskip("distributed")
-    r = subprocess.run([sys.executable, "-m", "physherd", "sweep", *GRID, "--out", str(tmp_path),
-                        "--executor", "dask", "--scheduler", "tcp://127.0.0.1:9"],
-                       capture_output=True, text=True, timeout=120)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "physherd",
+            "sweep",
+            *GRID,
+            "--out",
+            str(tmp_path),
+            "--executor",
+            "dask",
+            "--scheduler",
+            "tcp://127.0.0.1:9",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert r.returncode == 2 and "cannot reach the Dask scheduler" in r.stderr

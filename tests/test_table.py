@@ -14,26 +14,38 @@ from physherd.sweep import run_name
 from physherd.table import compare, group_runs, load_runs, render
 
 
-def fake_run(root, model, m, n, seed, L_mu, L_sigma, assignment="paper", complete=True,
-             hidden=False):
-    s = Scenario(backend="kinematic").replace({"herd.model": model, "herd.count": m, "herders.count": n,
-                            "seed": seed, "controller.assignment": assignment})
+def fake_run(root, model, m, n, seed, L_mu, L_sigma, assignment="paper", complete=True, hidden=False):
+    s = Scenario(backend="kinematic").replace(
+        {
+            "herd.model": model,
+            "herd.count": m,
+            "herders.count": n,
+            "seed": seed,
+            "controller.assignment": assignment,
+        }
+    )
     name = ("." if hidden else "") + run_name(s)
     (root / name).mkdir()
-    data = {"L_mu": L_mu * 10, "L_sigma": L_sigma * 100, "L_mu_paper": L_mu,
-            "L_sigma_paper": L_sigma, "complete": complete, "scenario": s.to_dict()}
+    data = {
+        "L_mu": L_mu * 10,
+        "L_sigma": L_sigma * 100,
+        "L_mu_paper": L_mu,
+        "L_sigma_paper": L_sigma,
+        "complete": complete,
+        "scenario": s.to_dict(),
+    }
     (root / name / "metrics.json").write_text(json.dumps(data))
 
 
 @pytest.fixture
 def sweep_dir(tmp_path):
-    fake_run(tmp_path, "inverse", 10, 3, 0, 0.4, 0.3)     # paper: green
-    fake_run(tmp_path, "inverse", 10, 3, 1, 0.5, 0.5)     # mean 0.45 | 0.4: green, agrees
-    fake_run(tmp_path, "inverse", 300, 3, 0, 0.1, 0.2)    # green; the paper says red
+    fake_run(tmp_path, "inverse", 10, 3, 0, 0.4, 0.3)  # paper: green
+    fake_run(tmp_path, "inverse", 10, 3, 1, 0.5, 0.5)  # mean 0.45 | 0.4: green, agrees
+    fake_run(tmp_path, "inverse", 300, 3, 0, 0.1, 0.2)  # green; the paper says red
     fake_run(tmp_path, "exponential", 100, 3, 0, 0.01, 2.0)  # yellow; the paper says red
-    fake_run(tmp_path, "mix", 20, 4, 0, 0.01, 0.01)       # no such cell in the paper
+    fake_run(tmp_path, "mix", 20, 4, 0, 0.01, 0.01)  # no such cell in the paper
     fake_run(tmp_path, "mix", 10, 4, 0, 9.0, 9.0, complete=False)  # incomplete: ignored
-    fake_run(tmp_path, "mix", 10, 5, 0, 9.0, 9.0, hidden=True)     # temporary: ignored
+    fake_run(tmp_path, "mix", 10, 5, 0, 9.0, 9.0, hidden=True)  # temporary: ignored
     return tmp_path
 
 
@@ -72,8 +84,10 @@ def test_markdown_csv_html(sweep_dir):
 def test_groups_by_assignment_and_compare(sweep_dir):
     fake_run(sweep_dir, "inverse", 300, 3, 0, 0.05, 0.1, assignment="consistent")
     groups = group_runs(load_runs(sweep_dir))
-    assert [g.label for g in groups] == ["kinematic, assignment consistent",
-                                         "kinematic, assignment paper"]
+    assert [g.label for g in groups] == [
+        "kinematic, assignment consistent",
+        "kinematic, assignment paper",
+    ]
     text = compare(groups, paper_failures_only=True)
     assert "| inverse | 300 | 3 | 🔴" in text and "Over these 1 cells" in text
     with pytest.raises(ConfigError, match="at least two"):
@@ -84,9 +98,17 @@ def test_other_scenario_differences_split_groups(tmp_path):
     fake_run(tmp_path, "inverse", 10, 3, 0, 0.4, 0.3)
     s = Scenario(duration=8.0, backend="kinematic").replace({"herd.count": 10, "herders.count": 3})
     (tmp_path / "short").mkdir()
-    (tmp_path / "short" / "metrics.json").write_text(json.dumps(
-        {"L_mu_paper": 1.0, "L_sigma_paper": 1.0, "L_mu": 10, "complete": True,
-         "scenario": s.to_dict()}))
+    (tmp_path / "short" / "metrics.json").write_text(
+        json.dumps(
+            {
+                "L_mu_paper": 1.0,
+                "L_sigma_paper": 1.0,
+                "L_mu": 10,
+                "complete": True,
+                "scenario": s.to_dict(),
+            }
+        )
+    )
     labels = [g.label for g in group_runs(load_runs(tmp_path))]
     assert labels == ["kinematic, assignment paper", "kinematic, assignment paper (duration=8.0)"]
 

@@ -15,15 +15,19 @@ from physherd.cli import main
 from physherd.observation import Command
 from physherd.recorder import Recorder
 from physherd.runner import run_to_folder
-from physherd.scenario import ControllerSpec, HerdSpec, HerderSpec, Scenario
+from physherd.scenario import ControllerSpec, HerderSpec, HerdSpec, Scenario
 from physherd.simulation import Simulation
 from physherd.watchdog import Watchdog, nonfinite_reason
 from physherd.worlds.kinematic import KinematicWorld
 
 from .placed_world import PlacedWorld
 
-S = Scenario(duration=4.0, backend="kinematic", herd=HerdSpec(model="mix", count=15),
-             herders=HerderSpec(count=3))
+S = Scenario(
+    duration=4.0,
+    backend="kinematic",
+    herd=HerdSpec(model="mix", count=15),
+    herders=HerderSpec(count=3),
+)
 
 
 def _poison_world_at(monkeypatch, call, value=np.nan, rows=(0,)):
@@ -123,8 +127,21 @@ def test_controller_failure_is_reported_and_saved(monkeypatch, tmp_path):
 def test_cli_reports_the_watchdog_in_one_line_with_exit_1(monkeypatch, tmp_path, capsys):
     _poison_world_at(monkeypatch, 12)
     out = tmp_path / "r"
-    code = main(["run", "--backend", "kinematic", "--evaders", "10", "--herders", "3",
-                 "--duration", "2", "--out", str(out)])
+    code = main(
+        [
+            "run",
+            "--backend",
+            "kinematic",
+            "--evaders",
+            "10",
+            "--herders",
+            "3",
+            "--duration",
+            "2",
+            "--out",
+            str(out),
+        ]
+    )
     assert code == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1, err
@@ -159,36 +176,70 @@ def _assert_sound(scenario, res, arr, speeds):
 
 
 def _scenario(model, m, n, duration=4.0, **controller):
-    return Scenario(duration=duration, backend="kinematic", herd=HerdSpec(model=model, count=m),
-                    herders=HerderSpec(count=n), controller=ControllerSpec(**controller))
+    return Scenario(
+        duration=duration,
+        backend="kinematic",
+        herd=HerdSpec(model=model, count=m),
+        herders=HerderSpec(count=n),
+        controller=ControllerSpec(**controller),
+    )
 
 
 @pytest.mark.parametrize("model", ["inverse", "exponential", "mix"])
-@pytest.mark.parametrize("name, evaders, herders", [
-    ("everyone at one point (d = 0)", np.zeros((6, 2)), np.zeros((3, 2))),
-    ("evaders on top of each other", np.full((6, 2), 5.0), [[30.0, 0.0], [-30.0, 0.0], [0.0, 30.0]]),
-    ("evader on a herder", [[0.0, 0.0], [4.0, 1.0], [-3.0, 2.0], [1.0, -5.0]],
-     [[0.0, 0.0], [40.0, 0.0], [-40.0, 0.0]]),
-    ("one evader", [[10.0, 10.0]], [[0.0, 0.0], [30.0, 0.0], [0.0, 30.0]]),
-    ("two evaders", [[10.0, 10.0], [11.0, 10.0]], [[0.0, 0.0], [30.0, 0.0]]),
-    ("three collinear evaders", [[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]], [[20.0, -20.0], [-20.0, 20.0]]),
-    ("collinear herd, herders on its line", np.column_stack([np.linspace(0, 10, 8), np.zeros(8)]),
-     [[-20.0, 0.0], [30.0, 0.0], [5.0, 0.0]]),
-    ("herders far outside the Exponential range", np.random.default_rng(0).normal(0, 10, (10, 2)),
-     [[1e4, 0.0], [-1e4, 0.0], [0.0, 1e4]]),
-    ("herders 1e7 m away", np.random.default_rng(1).normal(0, 10, (10, 2)),
-     [[1e7, 0.0], [-1e7, 0.0], [0.0, 1e7]]),
-])
+@pytest.mark.parametrize(
+    "name, evaders, herders",
+    [
+        ("everyone at one point (d = 0)", np.zeros((6, 2)), np.zeros((3, 2))),
+        (
+            "evaders on top of each other",
+            np.full((6, 2), 5.0),
+            [[30.0, 0.0], [-30.0, 0.0], [0.0, 30.0]],
+        ),
+        (
+            "evader on a herder",
+            [[0.0, 0.0], [4.0, 1.0], [-3.0, 2.0], [1.0, -5.0]],
+            [[0.0, 0.0], [40.0, 0.0], [-40.0, 0.0]],
+        ),
+        ("one evader", [[10.0, 10.0]], [[0.0, 0.0], [30.0, 0.0], [0.0, 30.0]]),
+        ("two evaders", [[10.0, 10.0], [11.0, 10.0]], [[0.0, 0.0], [30.0, 0.0]]),
+        (
+            "three collinear evaders",
+            [[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]],
+            [[20.0, -20.0], [-20.0, 20.0]],
+        ),
+        (
+            "collinear herd, herders on its line",
+            np.column_stack([np.linspace(0, 10, 8), np.zeros(8)]),
+            [[-20.0, 0.0], [30.0, 0.0], [5.0, 0.0]],
+        ),
+        (
+            "herders far outside the Exponential range",
+            np.random.default_rng(0).normal(0, 10, (10, 2)),
+            [[1e4, 0.0], [-1e4, 0.0], [0.0, 1e4]],
+        ),
+        (
+            "herders 1e7 m away",
+            np.random.default_rng(1).normal(0, 10, (10, 2)),
+            [[1e7, 0.0], [-1e7, 0.0], [0.0, 1e7]],
+        ),
+    ],
+)
 def test_degenerate_herds_stay_finite(model, name, evaders, herders):
     s = _scenario(model, len(evaders), len(herders))
     _assert_sound(s, *_run_placed(s, evaders, herders))
 
 
-@pytest.mark.parametrize("F, H", [(0.25, 1.0 + 1e-9), (0.5, 0.5 + 1e-9), (2.0, 0.125 + 1e-9),
-                                  (0.25, 1e4), (10.0, 1e3)])
+@pytest.mark.parametrize(
+    "F, H", [(0.25, 1.0 + 1e-9), (0.5, 0.5 + 1e-9), (2.0, 0.125 + 1e-9), (0.25, 1e4), (10.0, 1e3)]
+)
 def test_gains_at_and_beyond_the_limits_stay_finite(F, H):
-    s = Scenario(duration=8.0, backend="kinematic", herd=HerdSpec(model="mix", count=20),
-                 herders=HerderSpec(count=4), controller=ControllerSpec(F=F, H=H))
+    s = Scenario(
+        duration=8.0,
+        backend="kinematic",
+        herd=HerdSpec(model="mix", count=20),
+        herders=HerderSpec(count=4),
+        controller=ControllerSpec(F=F, H=H),
+    )
     rng = np.random.default_rng(3)
     _assert_sound(s, *_run_placed(s, rng.normal(20, 10, (20, 2)), rng.normal(20, 60, (4, 2))))
 

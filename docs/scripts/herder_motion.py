@@ -31,22 +31,32 @@ def herder_motion(folder: str | Path) -> dict[str, float]:
     dots = np.einsum("kic,kic->ki", v[1:], v[:-1])
     lag = max(1, int(round(1.0 / dt)))
     net = np.linalg.norm(u[lag:] - u[:-lag], axis=-1) / (lag * dt)
-    nearest = np.stack([np.linalg.norm(x[k][:, None, :] - u[k][None, :, :], axis=-1).min(axis=0)
-                        for k in range(0, len(t), lag)])
-    return {"reversals": float((dots < 0).mean()),
-            "speed": float(np.linalg.norm(v, axis=-1).mean()),
-            "net_speed": float(net.mean()),
-            "nearest_median_max": float(np.median(nearest, axis=0).max())}
+    nearest = np.stack(
+        [
+            np.linalg.norm(x[k][:, None, :] - u[k][None, :, :], axis=-1).min(axis=0)
+            for k in range(0, len(t), lag)
+        ]
+    )
+    return {
+        "reversals": float((dots < 0).mean()),
+        "speed": float(np.linalg.norm(v, axis=-1).mean()),
+        "net_speed": float(net.mean()),
+        "nearest_median_max": float(np.median(nearest, axis=0).max()),
+    }
 
 
 def main(folders: list[str]) -> None:
-    print("| run | reversals | mean speed [m/s] | net speed over 1 s [m/s] | "
-          "max over herders of median nearest-evader distance [m] |")
+    print(
+        "| run | reversals | mean speed [m/s] | net speed over 1 s [m/s] | "
+        "max over herders of median nearest-evader distance [m] |"
+    )
     print("|---|---:|---:|---:|---:|")
     for folder in folders:
         r = herder_motion(folder)
-        print(f"| {folder} | {r['reversals']:.0%} | {r['speed']:.2f} | {r['net_speed']:.2f} | "
-              f"{r['nearest_median_max']:.1f} |")
+        print(
+            f"| {folder} | {r['reversals']:.0%} | {r['speed']:.2f} | {r['net_speed']:.2f} | "
+            f"{r['nearest_median_max']:.1f} |"
+        )
 
 
 if __name__ == "__main__":

@@ -47,9 +47,13 @@ def calls(n: int) -> dict:
         total += 1
         same += bool(np.array_equal(a, b))
         worst = max(worst, float(np.abs(a - b).max()))
-    return {"calls": total, "bit_identical": same, "max_abs_centre_difference_m": worst,
-            "median_ms_sklearn": 1e3 * float(np.median(t_sk)),
-            "median_ms_numpy": 1e3 * float(np.median(t_np))}
+    return {
+        "calls": total,
+        "bit_identical": same,
+        "max_abs_centre_difference_m": worst,
+        "median_ms_sklearn": 1e3 * float(np.median(t_sk)),
+        "median_ms_numpy": 1e3 * float(np.median(t_np)),
+    }
 
 
 def runs(duration: float) -> list[dict]:
@@ -58,20 +62,34 @@ def runs(duration: float) -> list[dict]:
         for m, n in ((10, 3), (50, 4), (100, 5), (300, 5)):
             res = {}
             for km in ("sklearn", "numpy"):
-                s = Scenario().replace({"herd.model": model, "herd.count": m, "herders.count": n,
-                                        "duration": duration, "controller.kmeans": km})
+                s = Scenario().replace(
+                    {
+                        "herd.model": model,
+                        "herd.count": m,
+                        "herders.count": n,
+                        "duration": duration,
+                        "controller.kmeans": km,
+                    }
+                )
                 rec = Recorder(s.steps, m, n, np.zeros(m))
                 r = Simulation(s).run(recorder=rec)
                 res[km] = (rec.arrays(), r.metrics)
             a, b = res["sklearn"][0], res["numpy"][0]
-            out.append({"model": model, "evaders": m, "herders": n,
-                        "trajectory_identical": all(np.array_equal(a[k], b[k], equal_nan=True)
-                                                    for k in ("evaders", "herders", "controlled",
-                                                              "centres")),
-                        "L_mu_sklearn": res["sklearn"][1]["L_mu"],
-                        "L_mu_numpy": res["numpy"][1]["L_mu"],
-                        "L_sigma_sklearn": res["sklearn"][1]["L_sigma"],
-                        "L_sigma_numpy": res["numpy"][1]["L_sigma"]})
+            out.append(
+                {
+                    "model": model,
+                    "evaders": m,
+                    "herders": n,
+                    "trajectory_identical": all(
+                        np.array_equal(a[k], b[k], equal_nan=True)
+                        for k in ("evaders", "herders", "controlled", "centres")
+                    ),
+                    "L_mu_sklearn": res["sklearn"][1]["L_mu"],
+                    "L_mu_numpy": res["numpy"][1]["L_mu"],
+                    "L_sigma_sklearn": res["sklearn"][1]["L_sigma"],
+                    "L_sigma_numpy": res["numpy"][1]["L_sigma"],
+                }
+            )
     return out
 
 

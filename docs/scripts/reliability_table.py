@@ -179,7 +179,7 @@ Regenerate this page: `{COMMAND}`.
 def _code(text: str, limit: int = 160) -> str:
     text = text.replace("\n", "⏎").replace("\t", "⇥")
     if len(text) > limit:
-        text = f"{text[:limit // 2]}…({len(text)} characters)…{text[-limit // 4:]}"
+        text = f"{text[: limit // 2]}…({len(text)} characters)…{text[-limit // 4 :]}"
     fence = "``" if "`" in text else "`"
     pad = " " if fence == "``" else ""
     return fence + pad + text.replace("|", "\\|") + pad + fence
@@ -215,8 +215,10 @@ def _input(case: BadInput) -> str:
 def row(index: int, case: BadInput, outcome: int | str, message: str) -> str:
     """One table row: number, kind, input, the message it got, the exit code or exception."""
     got = outcome if isinstance(outcome, str) else f"exit {outcome}"
-    return (f"| {index} | {case.kind} | {_input(case)} | "
-            f"{_code(message.strip(), limit=10**9) if message.strip() else '(none)'} | {got} |")
+    return (
+        f"| {index} | {case.kind} | {_input(case)} | "
+        f"{_code(message.strip(), limit=10**9) if message.strip() else '(none)'} | {got} |"
+    )
 
 
 def collect(cases: Sequence[BadInput] = CASES) -> list[tuple[BadInput, int | str, str]]:
@@ -241,8 +243,10 @@ def render(results: Sequence[tuple[BadInput, int | str, str]]) -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Write the page (``--out``, default docs/reliability.md; ``-`` for stdout)."""
-    p = argparse.ArgumentParser(prog="docs/scripts/reliability_table.py",
-                                description="Write docs/reliability.md from the bad-input catalogue.")
+    p = argparse.ArgumentParser(
+        prog="docs/scripts/reliability_table.py",
+        description="Write docs/reliability.md from the bad-input catalogue.",
+    )
     p.add_argument("--out", default="docs/reliability.md", help="where to write ('-' = stdout)")
     args = p.parse_args(argv)
     text = render(collect())

@@ -44,15 +44,19 @@ def measure(path: Path) -> None:
     from physherd.bench import bench, machine_info
     from physherd.scenario import Scenario
 
-    data = json.loads(path.read_text()) if path.exists() else {"machine": machine_info(),
-                                                                "results": []}
+    data = json.loads(path.read_text()) if path.exists() else {"machine": machine_info(), "results": []}
     done = {_key(r) for r in data["results"]}
     for world, backend, sizes, steps, warmup in PLAN:
         for m in sizes:
             if (world, backend, m) in done:
                 continue
-            s = Scenario.from_dict({"backend": world, "herd": {"count": m, "interactions": backend},
-                                    "herders": {"count": 8}})
+            s = Scenario.from_dict(
+                {
+                    "backend": world,
+                    "herd": {"count": m, "interactions": backend},
+                    "herders": {"count": 8},
+                }
+            )
             r = bench(s, steps=steps, warmup=warmup, memory_steps=1)
             r["interactions_requested"] = backend
             r["load"] = [round(v, 2) for v in os.getloadavg()]
@@ -72,15 +76,26 @@ def plot(path: Path, out: Path) -> None:
 
     data = json.loads(path.read_text())
     fig, ax = plt.subplots(figsize=(7.0, 4.6), dpi=120)
-    styles = {"numpy": ("o-", "C0"), "compiled": ("s-", "C1"), "fmm": ("^-", "C2"),
-              "auto": ("D--", "C3")}
+    styles = {
+        "numpy": ("o-", "C0"),
+        "compiled": ("s-", "C1"),
+        "fmm": ("^-", "C2"),
+        "auto": ("D--", "C3"),
+    }
     for world, backend, *_ in PLAN:
-        pts = sorted((r["evaders"], r["median_step_cpu_ms"]) for r in data["results"]
-                     if r["backend"] == world and r["interactions_requested"] == backend)
+        pts = sorted(
+            (r["evaders"], r["median_step_cpu_ms"])
+            for r in data["results"]
+            if r["backend"] == world and r["interactions_requested"] == backend
+        )
         if pts:
             marker, colour = styles[backend]
-            ax.plot(*zip(*pts, strict=True), marker, color=colour,
-                    label=f"{world}, herd.interactions = {backend}")
+            ax.plot(
+                *zip(*pts, strict=True),
+                marker,
+                color=colour,
+                label=f"{world}, herd.interactions = {backend}",
+            )
     ax.axhline(40.0, color="grey", lw=0.8, ls=":")
     ax.text(12, 44, "T = 40 ms (real time)", color="grey", fontsize=8)
     ax.set_xscale("log")

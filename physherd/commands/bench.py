@@ -27,23 +27,45 @@ def int_list(text: str) -> list[int]:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``physherd bench`` (time the control loop) to the subcommands."""
-    p = sub.add_parser("bench", help="time the control loop per stage",
-                       conflict_handler="resolve",
-                       description="Warm up, then time control periods of the loop stage by "
-                                   "stage (assignment, controller, evader model, world step, "
-                                   "observation, metrics, recording), single-threaded; "
-                                   "report the median per period and peak memory.")
+    p = sub.add_parser(
+        "bench",
+        help="time the control loop per stage",
+        conflict_handler="resolve",
+        description="Warm up, then time control periods of the loop stage by "
+        "stage (assignment, controller, evader model, world step, "
+        "observation, metrics, recording), single-threaded; "
+        "report the median per period and peak memory.",
+    )
     add_scenario_arguments(p, skip=("--duration",))  # bench times --steps periods
-    p.add_argument("--evaders", type=int_list, default=[300], metavar="M[,M...]",
-                   help="herd sizes to time (default 300)")
-    p.add_argument("--herders", type=int_list, default=[5], metavar="N[,N...]",
-                   help="team sizes to time (default 5)")
-    p.add_argument("--steps", type=int, default=200, metavar="K",
-                   help="timed control periods per size (default 200)")
-    p.add_argument("--warmup", type=int, default=20, metavar="W",
-                   help="untimed periods first (default 20)")
-    p.add_argument("--record-every", type=int, default=1, metavar="K",
-                   help="recorder sampling, as in `physherd run` (default 1)")
+    p.add_argument(
+        "--evaders",
+        type=int_list,
+        default=[300],
+        metavar="M[,M...]",
+        help="herd sizes to time (default 300)",
+    )
+    p.add_argument(
+        "--herders",
+        type=int_list,
+        default=[5],
+        metavar="N[,N...]",
+        help="team sizes to time (default 5)",
+    )
+    p.add_argument(
+        "--steps",
+        type=int,
+        default=200,
+        metavar="K",
+        help="timed control periods per size (default 200)",
+    )
+    p.add_argument("--warmup", type=int, default=20, metavar="W", help="untimed periods first (default 20)")
+    p.add_argument(
+        "--record-every",
+        type=int,
+        default=1,
+        metavar="K",
+        help="recorder sampling, as in `physherd run` (default 1)",
+    )
     p.add_argument("--float32", action="store_true", help="record in float32")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.set_defaults(func=cmd_bench)
@@ -53,15 +75,19 @@ def format_result(r: dict[str, Any]) -> str:
     """One table row: m, n, median and p90 per period, the stages, memory."""
     st = r["stages_ms"]
     stages = "  ".join(f"{st[k]:8.3f}" for k in st)
-    return (f"{r['evaders']:>7d} {r['herders']:>3d} {r['median_step_ms']:9.3f} "
-            f"{r['p90_step_ms']:9.3f} {r['median_step_cpu_ms']:9.3f}  {stages}  {r['peak_traced_bytes'] / 2**20:8.1f} "
-            f"{r['max_rss_bytes'] / 2**20:8.0f}  {r['interactions']}")
+    return (
+        f"{r['evaders']:>7d} {r['herders']:>3d} {r['median_step_ms']:9.3f} "
+        f"{r['p90_step_ms']:9.3f} {r['median_step_cpu_ms']:9.3f}  {stages}  {r['peak_traced_bytes'] / 2**20:8.1f} "
+        f"{r['max_rss_bytes'] / 2**20:8.0f}  {r['interactions']}"
+    )
 
 
 def _header(stages: list[str]) -> str:
     names = "  ".join(f"{k[:8]:>8s}" for k in stages)
-    return (f"{'m':>7s} {'n':>3s} {'median':>9s} {'p90':>9s} {'cpu':>9s}  {names}  {'step MiB':>8s} "
-            f"{'RSS MiB':>8s}  repulsion\n" + " " * 12 + "(ms per control period)")
+    return (
+        f"{'m':>7s} {'n':>3s} {'median':>9s} {'p90':>9s} {'cpu':>9s}  {names}  {'step MiB':>8s} "
+        f"{'RSS MiB':>8s}  repulsion\n" + " " * 12 + "(ms per control period)"
+    )
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
@@ -83,9 +109,11 @@ def cmd_bench(args: argparse.Namespace) -> int:
         for n in herders:
             check_run(base.replace({"herd.count": m, "herders.count": n}), trajectory=False)
     if not args.json:
-        print(f"physherd bench: {base.backend} backend, {base.herd.model} herd, "
-              f"{args.steps} periods after {args.warmup} warm-up, one thread, "
-              f"controller {base.controller.kind}")
+        print(
+            f"physherd bench: {base.backend} backend, {base.herd.model} herd, "
+            f"{args.steps} periods after {args.warmup} warm-up, one thread, "
+            f"controller {base.controller.kind}"
+        )
     shown: list[str] = []
 
     def show(r: dict[str, Any]) -> None:
@@ -94,12 +122,19 @@ def cmd_bench(args: argparse.Namespace) -> int:
             print(_header(shown))
         print(format_result(r), flush=True)
 
-    out = bench_many(base, evaders, herders, args.steps, args.warmup, args.record_every,
-                     args.float32, on_result=None if args.json else show)
+    out = bench_many(
+        base,
+        evaders,
+        herders,
+        args.steps,
+        args.warmup,
+        args.record_every,
+        args.float32,
+        on_result=None if args.json else show,
+    )
     if args.json:
         print(json.dumps(out, indent=2))
     else:
         load = out["machine"]
-        print(f"load average before {load['load_before']}, after {load['load_after']} "
-              f"on {load['cpus']} CPUs")
+        print(f"load average before {load['load_before']}, after {load['load_after']} on {load['cpus']} CPUs")
     return 0

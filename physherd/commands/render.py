@@ -17,19 +17,38 @@ __all__ = ["register", "add_video_arguments", "check_video_flags", "video_settin
 def add_video_arguments(p: argparse.ArgumentParser) -> None:
     """The video flags shared by ``run --video`` and ``render --video``."""
     g = p.add_argument_group("video")
-    g.add_argument("--speed", type=float, default=10.0, metavar="X",
-                   help="simulated seconds per second of video (default 10: 400 s -> 40 s)")
+    g.add_argument(
+        "--speed",
+        type=float,
+        default=10.0,
+        metavar="X",
+        help="simulated seconds per second of video (default 10: 400 s -> 40 s)",
+    )
     g.add_argument("--fps", type=float, default=25.0, help="frames per second (default 25)")
-    g.add_argument("--size", default="1280x720", metavar="WxH",
-                   help="frame size in pixels (default 1280x720)")
-    g.add_argument("--trail", type=float, default=10.0, metavar="SECONDS",
-                   help="trail length in simulated seconds (default 10; 0 = none)")
-    g.add_argument("--camera", choices=("follow", "fit"), default="follow",
-                   help="follow: follow and zoom on the herd and its herders (default); "
-                        "fit: one fixed view of the whole scene")
-    g.add_argument("--codec", choices=("h264", "mp4v"), default="h264",
-                   help="h264 (default: plays in web browsers; PyAV's libx264) or mp4v "
-                        "(OpenCV's MPEG-4 Part 2: faster, but browsers refuse it)")
+    g.add_argument(
+        "--size", default="1280x720", metavar="WxH", help="frame size in pixels (default 1280x720)"
+    )
+    g.add_argument(
+        "--trail",
+        type=float,
+        default=10.0,
+        metavar="SECONDS",
+        help="trail length in simulated seconds (default 10; 0 = none)",
+    )
+    g.add_argument(
+        "--camera",
+        choices=("follow", "fit"),
+        default="follow",
+        help="follow: follow and zoom on the herd and its herders (default); "
+        "fit: one fixed view of the whole scene",
+    )
+    g.add_argument(
+        "--codec",
+        choices=("h264", "mp4v"),
+        default="h264",
+        help="h264 (default: plays in web browsers; PyAV's libx264) or mp4v "
+        "(OpenCV's MPEG-4 Part 2: faster, but browsers refuse it)",
+    )
 
 
 def check_video_flags(args: argparse.Namespace) -> None:
@@ -48,28 +67,52 @@ def video_settings_from_args(args: argparse.Namespace) -> VideoSettings:
     """The :class:`~physherd.render.settings.VideoSettings` the flags describe."""
     from ..render.settings import VideoSettings, parse_size
 
-    return VideoSettings(speed=args.speed, fps=args.fps, size=parse_size(args.size),
-                         trail=args.trail, camera=args.camera, codec=args.codec)
+    return VideoSettings(
+        speed=args.speed,
+        fps=args.fps,
+        size=parse_size(args.size),
+        trail=args.trail,
+        camera=args.camera,
+        codec=args.codec,
+    )
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``physherd render`` (render a saved run) to the subcommands."""
-    p = sub.add_parser("render", help="render a saved run: MP4 video or PNG figures",
-                       description="Render a run saved by 'physherd run --out DIR' without "
-                                   "simulating it again: an MP4 video, the paper's Fig. 2/3-"
-                                   "style trajectory figure, or Fig. 1's four assignment panels.")
+    p = sub.add_parser(
+        "render",
+        help="render a saved run: MP4 video or PNG figures",
+        description="Render a run saved by 'physherd run --out DIR' without "
+        "simulating it again: an MP4 video, the paper's Fig. 2/3-"
+        "style trajectory figure, or Fig. 1's four assignment panels.",
+    )
     p.add_argument("dir", metavar="DIR", help="results folder of 'physherd run'")
     p.add_argument("--video", metavar="PATH.mp4", help="write an MP4 video")
     p.add_argument("--figure", metavar="PATH.png", help="write the trajectory figure")
-    p.add_argument("--assignment-figure", metavar="PATH.png",
-                   help="write the four panels of the dynamic assignment at --time")
-    p.add_argument("--time", type=float, default=0.0, metavar="T",
-                   help="instant of --assignment-figure in seconds (default 0)")
-    p.add_argument("--stills", metavar="PREFIX",
-                   help="write video frames as PNGs PREFIX_010.png, ... at the --at fractions "
-                        "(drawn with the video flags, nothing encoded)")
-    p.add_argument("--at", default="0.1,0.5,0.9", metavar="LIST",
-                   help="fractions of the run for --stills (default 0.1,0.5,0.9)")
+    p.add_argument(
+        "--assignment-figure",
+        metavar="PATH.png",
+        help="write the four panels of the dynamic assignment at --time",
+    )
+    p.add_argument(
+        "--time",
+        type=float,
+        default=0.0,
+        metavar="T",
+        help="instant of --assignment-figure in seconds (default 0)",
+    )
+    p.add_argument(
+        "--stills",
+        metavar="PREFIX",
+        help="write video frames as PNGs PREFIX_010.png, ... at the --at fractions "
+        "(drawn with the video flags, nothing encoded)",
+    )
+    p.add_argument(
+        "--at",
+        default="0.1,0.5,0.9",
+        metavar="LIST",
+        help="fractions of the run for --stills (default 0.1,0.5,0.9)",
+    )
     add_video_arguments(p)
     p.set_defaults(func=cmd_render)
 
@@ -78,12 +121,10 @@ def _fractions(text: str) -> list[float]:
     try:
         return [float(v) for v in text.split(",") if v.strip()]
     except ValueError:
-        raise ConfigError(f"--at takes comma-separated fractions, e.g. 0.1,0.5,0.9; "
-                          f"got {text!r}") from None
+        raise ConfigError(f"--at takes comma-separated fractions, e.g. 0.1,0.5,0.9; got {text!r}") from None
 
 
-def _write_stills(run: Any, settings: VideoSettings, fractions: list[float],
-                  prefix: str) -> None:
+def _write_stills(run: Any, settings: VideoSettings, fractions: list[float], prefix: str) -> None:
     import cv2
 
     from ..io import atomic_write
@@ -108,8 +149,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     from ..render.instant import load_run
 
     if not (args.video or args.figure or args.assignment_figure or args.stills):
-        raise ConfigError("nothing to render: give --video, --figure, --assignment-figure "
-                          "and/or --stills")
+        raise ConfigError("nothing to render: give --video, --figure, --assignment-figure and/or --stills")
     if not args.stills:
         check_video_flags(args)
     settings = video_settings_from_args(args)
@@ -125,8 +165,10 @@ def cmd_render(args: argparse.Namespace) -> int:
 
         check_frames(float(run.t[-1]), settings)
         frames = render_run(run, open_video(args.video, settings), settings)
-        print(f"wrote {args.video}: {frames} frames, {settings.size[0]}x{settings.size[1]}, "
-              f"{frames / settings.fps:.1f} s at {settings.fps:g} fps ({settings.codec})")
+        print(
+            f"wrote {args.video}: {frames} frames, {settings.size[0]}x{settings.size[1]}, "
+            f"{frames / settings.fps:.1f} s at {settings.fps:g} fps ({settings.codec})"
+        )
     if args.figure:
         from ..render.figures import trajectory_figure
 

@@ -30,28 +30,54 @@ def add_scenario_arguments(p: argparse.ArgumentParser, skip: tuple[str, ...] = (
     p.add_argument("--seed", type=int, metavar="S", help="random seed (default 0)")
     p.add_argument("--backend", choices=WORLDS.names(), help="world to simulate in (default physics)")
     if "--duration" not in skip:
-        p.add_argument("--duration", type=float, metavar="SECONDS",
-                       help="simulated time (default 400)")
+        p.add_argument("--duration", type=float, metavar="SECONDS", help="simulated time (default 400)")
     p.add_argument("--dt", type=float, metavar="SECONDS", help="control period T (default 0.04)")
-    p.add_argument("--robot", choices=ROBOTS.names(),
-                   help="herder robot model (default holonomic, the paper's)")
-    p.add_argument("--controller", choices=CONTROLLERS.names(),
-                   help="herders' controller (default implicit, the paper's)")
-    p.add_argument("--controller-model", choices=("reduced", "full"),
-                   help="controller's model of the controlled evaders")
-    p.add_argument("--feedforward", action="store_true", default=None,
-                   help="add the reference's time derivative to dh/dt")
+    p.add_argument(
+        "--robot",
+        choices=ROBOTS.names(),
+        help="herder robot model (default holonomic, the paper's)",
+    )
+    p.add_argument(
+        "--controller",
+        choices=CONTROLLERS.names(),
+        help="herders' controller (default implicit, the paper's)",
+    )
+    p.add_argument(
+        "--controller-model",
+        choices=("reduced", "full"),
+        help="controller's model of the controlled evaders",
+    )
+    p.add_argument(
+        "--feedforward",
+        action="store_true",
+        default=None,
+        help="add the reference's time derivative to dh/dt",
+    )
     p.add_argument("--gain-F", type=float, metavar="F", help="gain F (default 0.25)")
     p.add_argument("--gain-H", type=float, metavar="H", help="gain H (default 50)")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                   help="override any scenario parameter, e.g. herd.std=5 (repeatable)")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override any scenario parameter, e.g. herd.std=5 (repeatable)",
+    )
 
 
 _FLAG_KEYS = {
-    "model": "herd.model", "evaders": "herd.count", "herders": "herders.count",
-    "seed": "seed", "backend": "backend", "duration": "duration", "dt": "dt",
-    "robot": "robot.model", "controller": "controller.kind", "controller_model": "controller.model", "feedforward": "controller.feedforward",
-    "gain_F": "controller.F", "gain_H": "controller.H",
+    "model": "herd.model",
+    "evaders": "herd.count",
+    "herders": "herders.count",
+    "seed": "seed",
+    "backend": "backend",
+    "duration": "duration",
+    "dt": "dt",
+    "robot": "robot.model",
+    "controller": "controller.kind",
+    "controller_model": "controller.model",
+    "feedforward": "controller.feedforward",
+    "gain_F": "controller.F",
+    "gain_H": "controller.H",
 }
 
 
@@ -75,8 +101,7 @@ def parse_set_value(text: str, key: str) -> Any:
     if any(ord(c) < 32 or ord(c) == 127 for c in text):
         raise ConfigError(f"--set {key}: the value must be one line without control characters")
     if len(text) > MAX_SET_VALUE:
-        raise ConfigError(f"--set {key}: the value is {len(text)} characters long, "
-                          f"more than {MAX_SET_VALUE}")
+        raise ConfigError(f"--set {key}: the value is {len(text)} characters long, more than {MAX_SET_VALUE}")
     try:
         data = tomllib.loads(f"v = {text}")
     except tomllib.TOMLDecodeError:
@@ -111,22 +136,35 @@ def default_out(s: Scenario) -> Path:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``physherd run`` (simulate one run) to the subcommands."""
-    p = sub.add_parser("run", help="simulate one herding run",
-                       description="Simulate one herding run and write DIR/metrics.json "
-                                   "and DIR/trajectory.npz.")
+    p = sub.add_parser(
+        "run",
+        help="simulate one herding run",
+        description="Simulate one herding run and write DIR/metrics.json and DIR/trajectory.npz.",
+    )
     add_scenario_arguments(p)
     p.add_argument("--out", metavar="DIR", help="results folder (default runs/<name>)")
-    p.add_argument("--record-every", type=int, default=1, metavar="K",
-                   help="keep every K-th control instant in trajectory.npz")
+    p.add_argument(
+        "--record-every",
+        type=int,
+        default=1,
+        metavar="K",
+        help="keep every K-th control instant in trajectory.npz",
+    )
     p.add_argument("--float32", action="store_true", help="store the trajectory as float32")
-    p.add_argument("--stream", action="store_true",
-                   help="append evader positions to disk as they are recorded (long or large "
-                        "runs: memory does not grow with the trajectory)")
+    p.add_argument(
+        "--stream",
+        action="store_true",
+        help="append evader positions to disk as they are recorded (long or large "
+        "runs: memory does not grow with the trajectory)",
+    )
     p.add_argument("--no-trajectory", action="store_true", help="write metrics.json only")
     p.add_argument("--json", action="store_true", help="print metrics.json to stdout")
     p.add_argument("--quiet", action="store_true", help="no summary, no progress bar")
-    p.add_argument("--video", metavar="PATH.mp4",
-                   help="render an MP4 video while simulating (see the video flags)")
+    p.add_argument(
+        "--video",
+        metavar="PATH.mp4",
+        help="render an MP4 video while simulating (see the video flags)",
+    )
     add_video_arguments(p)
     p.set_defaults(func=cmd_run)
 
@@ -216,11 +254,16 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     try:
         with stop_on_signals() as should_stop:
-            result = run_to_folder(s, out, trajectory=not args.no_trajectory,
-                                   record_every=args.record_every, float32=args.float32,
-                                   stream=args.stream,
-                                   on_step=on_step if bar.enabled or video is not None else None,
-                                   should_stop=should_stop)
+            result = run_to_folder(
+                s,
+                out,
+                trajectory=not args.no_trajectory,
+                record_every=args.record_every,
+                float32=args.float32,
+                stream=args.stream,
+                on_step=on_step if bar.enabled or video is not None else None,
+                should_stop=should_stop,
+            )
     except BaseException:
         if video is not None:
             video.abort()

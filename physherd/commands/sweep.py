@@ -6,8 +6,9 @@ import argparse
 import signal
 import sys
 import time
+from collections.abc import Iterator
 from contextlib import contextmanager
-from typing import Any, Iterator
+from typing import Any
 
 from ..errors import ConfigError
 from ..paper import TABLE2_EVADERS, TABLE2_HERDERS
@@ -21,53 +22,102 @@ _ints = ",".join(str(v) for v in TABLE2_EVADERS)
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``physherd sweep`` (run a grid of scenarios) to the subcommands."""
     p = sub.add_parser(
-        "sweep", help="run a grid of scenarios (Table 2), parallel and resumable",
+        "sweep",
+        help="run a grid of scenarios (Table 2), parallel and resumable",
         description="Run every combination of the lists, one folder per run under DIR "
-                    "(written atomically). Running the same command again skips the runs "
-                    "already done, so an interrupted sweep resumes where it stopped. "
-                    "Without list flags the grid is the paper's Table 2: models "
-                    "inverse,exponential,mix x evaders "
-                    f"{_ints} x herders {','.join(str(v) for v in TABLE2_HERDERS)} (seed 0): "
-                    f"{3 * len(TABLE2_EVADERS) * len(TABLE2_HERDERS)} runs. "
-                    "--dry-run lists them without running.")
-    models = ",".join(m for m in herd_models() if m in ("inverse", "exponential", "mix"))
-    p.add_argument("--models", default=models, metavar="LIST",
-                   help=f"herd models: {', '.join(herd_models())} (default {models})")
-    p.add_argument("--evaders", dest="evaders_list", default=_ints, metavar="LIST",
-                   help=f"evader counts m, e.g. 10,50 or 10-12 (default {_ints})")
-    p.add_argument("--herders", dest="herders_list",
-                   default=",".join(str(v) for v in TABLE2_HERDERS), metavar="LIST",
-                   help="herder counts n, a list as --evaders (default 3,4,5,6: Table 2's "
-                        "columns)")
-    p.add_argument("--seeds", default="0", metavar="LIST", help='seeds: "0-4" or "0,2,5" (default 0)')
-    p.add_argument("--backend", dest="backends", metavar="LIST",
-                   help=f"world(s): {', '.join(WORLDS.names())} (default: the base scenario's)")
-    p.add_argument("--controllers", metavar="LIST",
-                   help=f"controller(s): {', '.join(CONTROLLERS.names())} "
-                        "(default: the base scenario's, implicit)")
-    p.add_argument("--assignment", dest="assignments", default="paper", metavar="LIST",
-                   help=f"assignment method(s): {', '.join(ASSIGNMENTS.names())} (default paper)")
+        "(written atomically). Running the same command again skips the runs "
+        "already done, so an interrupted sweep resumes where it stopped. "
+        "Without list flags the grid is the paper's Table 2: models "
+        "inverse,exponential,mix x evaders "
+        f"{_ints} x herders {','.join(str(v) for v in TABLE2_HERDERS)} (seed 0): "
+        f"{3 * len(TABLE2_EVADERS) * len(TABLE2_HERDERS)} runs. "
+        "--dry-run lists them without running.",
+    )
+    _add_grid_arguments(p)
     p.add_argument("--scenario", metavar="FILE.toml", help="base scenario for every run")
     p.add_argument("--duration", type=float, metavar="SECONDS", help="simulated time (default 400)")
     p.add_argument("--dt", type=float, metavar="SECONDS", help="control period T (default 0.04)")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a base-scenario parameter (repeatable)")
-    p.add_argument("--jobs", "-j", type=int, default=1, metavar="J",
-                   help="parallel worker processes, one thread each (default 1)")
-    p.add_argument("--executor", choices=("local", "dask"), default="local",
-                   help="local processes (default) or a Dask distributed scheduler")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a base-scenario parameter (repeatable)",
+    )
+    p.add_argument(
+        "--jobs",
+        "-j",
+        type=int,
+        default=1,
+        metavar="J",
+        help="parallel worker processes, one thread each (default 1)",
+    )
+    p.add_argument(
+        "--executor",
+        choices=("local", "dask"),
+        default="local",
+        help="local processes (default) or a Dask distributed scheduler",
+    )
     p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler address (tcp://host:port)")
-    p.add_argument("--trajectory", action="store_true",
-                   help="also keep each run's trajectory.npz (default: metrics only)")
+    p.add_argument(
+        "--trajectory",
+        action="store_true",
+        help="also keep each run's trajectory.npz (default: metrics only)",
+    )
     p.add_argument("--out", required=True, metavar="DIR", help="sweep folder")
     p.add_argument("--dry-run", action="store_true", help="list the runs still to do and exit")
     p.add_argument("--quiet", action="store_true", help="no per-run lines, no progress bar")
     p.set_defaults(func=cmd_sweep)
 
 
+def _add_grid_arguments(p: argparse.ArgumentParser) -> None:
+    """The lists whose combinations make the grid."""
+    models = ",".join(m for m in herd_models() if m in ("inverse", "exponential", "mix"))
+    p.add_argument(
+        "--models",
+        default=models,
+        metavar="LIST",
+        help=f"herd models: {', '.join(herd_models())} (default {models})",
+    )
+    p.add_argument(
+        "--evaders",
+        dest="evaders_list",
+        default=_ints,
+        metavar="LIST",
+        help=f"evader counts m, e.g. 10,50 or 10-12 (default {_ints})",
+    )
+    p.add_argument(
+        "--herders",
+        dest="herders_list",
+        default=",".join(str(v) for v in TABLE2_HERDERS),
+        metavar="LIST",
+        help="herder counts n, a list as --evaders (default 3,4,5,6: Table 2's columns)",
+    )
+    p.add_argument("--seeds", default="0", metavar="LIST", help='seeds: "0-4" or "0,2,5" (default 0)')
+    p.add_argument(
+        "--backend",
+        dest="backends",
+        metavar="LIST",
+        help=f"world(s): {', '.join(WORLDS.names())} (default: the base scenario's)",
+    )
+    p.add_argument(
+        "--controllers",
+        metavar="LIST",
+        help=f"controller(s): {', '.join(CONTROLLERS.names())} (default: the base scenario's, implicit)",
+    )
+    p.add_argument(
+        "--assignment",
+        dest="assignments",
+        default="paper",
+        metavar="LIST",
+        help=f"assignment method(s): {', '.join(ASSIGNMENTS.names())} (default paper)",
+    )
+
+
 @contextmanager
 def _sigterm_interrupts() -> Iterator[None]:
     """SIGTERM behaves like Ctrl-C for the duration (so workers are stopped cleanly)."""
+
     def handler(signum: int, frame: Any) -> None:
         raise KeyboardInterrupt
 
@@ -89,7 +139,8 @@ def _tasks(args: argparse.Namespace) -> list[Any]:
 
     base = scenario_from_args(args)
     return expand_grid(
-        base, args.out,
+        base,
+        args.out,
         models=parse_list(args.models, "--models"),
         evaders=parse_ints(args.evaders_list, "--evaders", minimum=1),
         herders=parse_ints(args.herders_list, "--herders", minimum=1),
@@ -97,7 +148,8 @@ def _tasks(args: argparse.Namespace) -> list[Any]:
         backends=parse_list(args.backends, "--backend") if args.backends else [base.backend],
         assignments=parse_list(args.assignments, "--assignment"),
         controllers=parse_list(args.controllers, "--controllers") if args.controllers else None,
-        trajectory=args.trajectory)
+        trajectory=args.trajectory,
+    )
 
 
 def _outcome_line(outcome: Any) -> str:
@@ -105,8 +157,20 @@ def _outcome_line(outcome: Any) -> str:
     if not outcome.ok:
         return f"{outcome.name}: FAILED: {outcome.error}"
     m = outcome.metrics
-    return (f"{outcome.name}: {m['success'] or 'undefined'}, L_mu {m['L_mu_paper']:.3g} | "
-            f"L_sigma {m['L_sigma_paper']:.3g} (paper units), {m['wall_seconds']:.1f} s")
+    return (
+        f"{outcome.name}: {m['success'] or 'undefined'}, L_mu {m['L_mu_paper']:.3g} | "
+        f"L_sigma {m['L_sigma_paper']:.3g} (paper units), {m['wall_seconds']:.1f} s"
+    )
+
+
+def _grid_summary(args: argparse.Namespace) -> str:
+    """The dry run's line naming the grid."""
+    return (
+        f"grid: models {args.models} x evaders {args.evaders_list} x herders "
+        f"{args.herders_list} x seeds {args.seeds}; world {args.backends or 'as the scenario'}"
+        f", controller {args.controllers or 'as the scenario'}, assignment "
+        f"{args.assignments}"
+    )
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
@@ -125,13 +189,9 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     todo = pending(tasks)
     skipped = len(tasks) - len(todo)
     say = (lambda *a: None) if args.quiet else (lambda text: print(text, flush=True))
-    say(f"physherd sweep: {len(tasks)} runs, {skipped} already done, {len(todo)} to run "
-        f"in {out}/")
+    say(f"physherd sweep: {len(tasks)} runs, {skipped} already done, {len(todo)} to run in {out}/")
     if args.dry_run:
-        say(f"grid: models {args.models} x evaders {args.evaders_list} x herders "
-            f"{args.herders_list} x seeds {args.seeds}; world {args.backends or 'as the scenario'}"
-            f", controller {args.controllers or 'as the scenario'}, assignment "
-            f"{args.assignments}")
+        say(_grid_summary(args))
         for t in todo:
             print(t.name)
         return 0
@@ -145,8 +205,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             for outcome in outcomes:
                 ok += outcome.ok
                 if not outcome.ok:
-                    failures.append({"name": outcome.name, "error": outcome.error,
-                                     "detail": outcome.detail})
+                    failures.append({"name": outcome.name, "error": outcome.error, "detail": outcome.detail})
                 line = _outcome_line(outcome)
                 if bar.enabled:  # clear the bar's line before printing
                     sys.stderr.write("\r\033[K")
@@ -160,10 +219,12 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     write_json(out / FAILURES_FILE, failures)
     elapsed = time.monotonic() - start
     verdict = "interrupted" if interrupted else "finished"
-    print(f"physherd sweep: {verdict} after {elapsed:.1f} s: {ok} runs done, "
-          f"{len(failures)} failed, {len(todo) - ok - len(failures)} not run"
-          + (f"; failures in {out / FAILURES_FILE}" if failures else ""),
-          file=sys.stderr if interrupted else sys.stdout)
+    print(
+        f"physherd sweep: {verdict} after {elapsed:.1f} s: {ok} runs done, "
+        f"{len(failures)} failed, {len(todo) - ok - len(failures)} not run"
+        + (f"; failures in {out / FAILURES_FILE}" if failures else ""),
+        file=sys.stderr if interrupted else sys.stdout,
+    )
     if interrupted:
         print("physherd sweep: run the same command again to resume", file=sys.stderr)
         return 130

@@ -10,24 +10,41 @@ __all__ = ["register", "cmd_table"]
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``physherd table`` (tabulate a sweep folder) to the subcommands."""
-    p = sub.add_parser("table", help="Table 2 from a sweep folder, beside the paper's",
-                       description="Build the paper's Table 2 (L_mu | L_sigma in the paper's "
-                                   "units, coloured by Definition 1) from the metrics.json "
-                                   "files under DIR, with the published values and a count of "
-                                   "the cells whose colour agrees. No simulation is run.")
+    p = sub.add_parser(
+        "table",
+        help="Table 2 from a sweep folder, beside the paper's",
+        description="Build the paper's Table 2 (L_mu | L_sigma in the paper's "
+        "units, coloured by Definition 1) from the metrics.json "
+        "files under DIR, with the published values and a count of "
+        "the cells whose colour agrees. No simulation is run.",
+    )
     p.add_argument("dirs", nargs="+", metavar="DIR", help="sweep folder(s)")
-    p.add_argument("--format", choices=("markdown", "csv", "html"), default="markdown",
-                   help="markdown (default; colours as emoji), csv (one row per cell) or html "
-                        "(coloured cells; 'physherd report DIR' makes a whole page)")
-    p.add_argument("--compare", action="store_true",
-                   help="one markdown table with the groups (e.g. assignments) side by side")
-    p.add_argument("--paper-failures", action="store_true",
-                   help="with --compare: only the cells the paper colours yellow or red")
-    p.add_argument("--metric", default="definition1", metavar="NAME",
-                   help="the metric to show and colour by: definition1 (L_mu | L_sigma, the "
-                        "paper's colours; default) or a task metric, chi_final, chi_mean, "
-                        "goal_time, path_length, control_effort (one table, the groups, e.g. "
-                        "controllers, side by side)")
+    p.add_argument(
+        "--format",
+        choices=("markdown", "csv", "html"),
+        default="markdown",
+        help="markdown (default; colours as emoji), csv (one row per cell) or html "
+        "(coloured cells; 'physherd report DIR' makes a whole page)",
+    )
+    p.add_argument(
+        "--compare",
+        action="store_true",
+        help="one markdown table with the groups (e.g. assignments) side by side",
+    )
+    p.add_argument(
+        "--paper-failures",
+        action="store_true",
+        help="with --compare: only the cells the paper colours yellow or red",
+    )
+    p.add_argument(
+        "--metric",
+        default="definition1",
+        metavar="NAME",
+        help="the metric to show and colour by: definition1 (L_mu | L_sigma, the "
+        "paper's colours; default) or a task metric, chi_final, chi_mean, "
+        "goal_time, path_length, control_effort (one table, the groups, e.g. "
+        "controllers, side by side)",
+    )
     p.add_argument("--out", metavar="FILE", help="write to FILE instead of stdout")
     p.set_defaults(func=cmd_table)
 
@@ -50,8 +67,7 @@ def cmd_table(args: argparse.Namespace) -> int:
         text = task_table(runs, args.metric, args.format)
     else:
         groups = group_runs(runs)
-        text = (compare(groups, args.paper_failures) if args.compare
-                else render(groups, args.format))
+        text = compare(groups, args.paper_failures) if args.compare else render(groups, args.format)
     if args.out is not None:
         atomic_write(args.out, lambda fh: fh.write(text.encode("utf-8")))
     else:

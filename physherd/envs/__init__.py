@@ -18,8 +18,7 @@ from typing import Any
 try:
     import gymnasium
 except ImportError:  # pragma: no cover - exercised only without the extra
-    raise ImportError("physherd.envs needs Gymnasium and PettingZoo: "
-                      "pip install 'physherd[rl]'") from None
+    raise ImportError("physherd.envs needs Gymnasium and PettingZoo: pip install 'physherd[rl]'") from None
 
 from .herding import HerdingEnv
 from .task import Task
@@ -40,7 +39,8 @@ def __getattr__(name: str) -> Any:  # PettingZoo is imported only when its envir
         except ImportError as exc:
             if "pettingzoo" not in str(exc):
                 raise
-            raise ImportError("physherd.envs.parallel_env needs PettingZoo: "
-                              "pip install 'physherd[rl]'") from None
+            raise ImportError(
+                "physherd.envs.parallel_env needs PettingZoo: pip install 'physherd[rl]'"
+            ) from None
         return getattr(parallel, name)
     raise AttributeError(f"module 'physherd.envs' has no attribute {name!r}")

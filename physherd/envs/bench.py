@@ -50,7 +50,8 @@ def _timed(fn: Any) -> float:
 def bench_case(m: int, n: int, backend: str, steps: int, warmup: int = 10) -> dict[str, float]:
     """Median seconds per step of the bare loop, the expert env and the random env."""
     s = Scenario(backend=backend, duration=(steps + warmup + 1) * 0.04).replace(
-        {"herd.count": m, "herders.count": n})
+        {"herd.count": m, "herders.count": n}
+    )
     sim = Simulation(s)
     sim.reset()
     env = HerdingEnv(s, hold_time=None)
@@ -78,8 +79,12 @@ def bench_case(m: int, n: int, backend: str, steps: int, warmup: int = 10) -> di
     if sim.observation.evaders.tobytes() != env.state.evaders.tobytes():
         raise RuntimeError("the expert env left the bare loop's trajectory")
     bare_a, full_a = np.array(bare), np.array(full)
-    return {"bare": float(np.median(bare_a)), "expert_env": float(np.median(full_a)),
-            "overhead": float(np.median(full_a - bare_a)), "random_env": float(np.median(free))}
+    return {
+        "bare": float(np.median(bare_a)),
+        "expert_env": float(np.median(full_a)),
+        "overhead": float(np.median(full_a - bare_a)),
+        "random_env": float(np.median(free)),
+    }
 
 
 def _cases(text: str) -> list[tuple[int, int]]:
@@ -94,8 +99,7 @@ def _cases(text: str) -> list[tuple[int, int]]:
 
 def main(argv: list[str] | None = None) -> int:
     """Print the table; returns the exit code."""
-    ap = argparse.ArgumentParser(prog="python -m physherd.envs.bench",
-                                 description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m physherd.envs.bench", description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=300, help="timed steps per case")
     ap.add_argument("--cases", default="50x4,300x5", help="evaders x herders, comma-separated")
     ap.add_argument("--backends", default="kinematic,physics")
@@ -111,16 +115,21 @@ def main(argv: list[str] | None = None) -> int:
         print(f"python -m physherd.envs.bench: error: {exc}", file=sys.stderr)
         return 2
     print(f"load average before: {' '.join(f'{v:.2f}' for v in os.getloadavg())}")
-    print("| world | m x n | bare loop [ms] | expert env [ms] | overhead [ms] | "
-          "expert env [steps/s] | random env [ms] | random env [steps/s] |")
+    print(
+        "| world | m x n | bare loop [ms] | expert env [ms] | overhead [ms] | "
+        "expert env [steps/s] | random env [ms] | random env [steps/s] |"
+    )
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for backend in backends:
         for m, n in cases:
             r = bench_case(m, n, backend, args.steps)
-            print(f"| {backend} | {m} x {n} | {1e3 * r['bare']:.3f} | {1e3 * r['expert_env']:.3f}"
-                  f" | {1e3 * r['overhead']:.3f} ({100 * r['overhead'] / r['bare']:.1f} %) | "
-                  f"{1 / r['expert_env']:.0f} | {1e3 * r['random_env']:.3f} | "
-                  f"{1 / r['random_env']:.0f} |", flush=True)
+            print(
+                f"| {backend} | {m} x {n} | {1e3 * r['bare']:.3f} | {1e3 * r['expert_env']:.3f}"
+                f" | {1e3 * r['overhead']:.3f} ({100 * r['overhead'] / r['bare']:.1f} %) | "
+                f"{1 / r['expert_env']:.0f} | {1e3 * r['random_env']:.3f} | "
+                f"{1 / r['random_env']:.0f} |",
+                flush=True,
+            )
     print(f"load average after: {' '.join(f'{v:.2f}' for v in os.getloadavg())}")
     return 0
 

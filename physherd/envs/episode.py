@@ -30,10 +30,16 @@ from .task import Task, TaskState
 __all__ = ["Episode", "build_scenario"]
 
 
-def build_scenario(scenario: Scenario | str | Path | Mapping[str, Any] | None = None,
-                   overrides: Mapping[str, Any] | None = None, *, evaders: int | None = None,
-                   herders: int | None = None, backend: str | None = None,
-                   model: str | None = None, duration: float | None = None) -> Scenario:
+def build_scenario(
+    scenario: Scenario | str | Path | Mapping[str, Any] | None = None,
+    overrides: Mapping[str, Any] | None = None,
+    *,
+    evaders: int | None = None,
+    herders: int | None = None,
+    backend: str | None = None,
+    model: str | None = None,
+    duration: float | None = None,
+) -> Scenario:
     """The scenario of an environment.
 
     Parameters
@@ -61,10 +67,16 @@ def build_scenario(scenario: Scenario | str | Path | Mapping[str, Any] | None = 
     elif isinstance(scenario, Mapping):
         base = Scenario.from_dict(scenario)
     else:
-        raise ConfigError(f"scenario must be a Scenario, a TOML path or a table, "
-                          f"got {type(scenario).__name__}")
-    keys = {"herd.count": evaders, "herders.count": herders, "backend": backend,
-            "herd.model": model, "duration": duration}
+        raise ConfigError(
+            f"scenario must be a Scenario, a TOML path or a table, got {type(scenario).__name__}"
+        )
+    keys = {
+        "herd.count": evaders,
+        "herders.count": herders,
+        "backend": backend,
+        "herd.model": model,
+        "duration": duration,
+    }
     extra = {**dict(overrides or {}), **{k: v for k, v in keys.items() if v is not None}}
     return base.replace(extra) if extra else base
 
@@ -91,8 +103,7 @@ class Episode:
         The last instant's reward.
     """
 
-    def __init__(self, scenario: Scenario, task: Task,
-                 render_size: tuple[int, int] | None = None) -> None:
+    def __init__(self, scenario: Scenario, task: Task, render_size: tuple[int, int] | None = None) -> None:
         self.scenario = scenario
         self.task = task
         self.render_size = render_size
@@ -128,11 +139,13 @@ class Episode:
         try:
             a = np.asarray(action, dtype=np.float64)
         except (TypeError, ValueError):
-            raise ConfigError(f"action must be an array of shape ({self.n}, 2) in m/s, "
-                              f"got {type(action).__name__}") from None
+            raise ConfigError(
+                f"action must be an array of shape ({self.n}, 2) in m/s, got {type(action).__name__}"
+            ) from None
         if a.shape != (self.n, 2):
-            raise ConfigError(f"action must have shape ({self.n}, 2) (one velocity per herder, "
-                              f"m/s), got {a.shape}")
+            raise ConfigError(
+                f"action must have shape ({self.n}, 2) (one velocity per herder, m/s), got {a.shape}"
+            )
         if not np.all(np.isfinite(a)):
             raise ConfigError("action must be finite (NaN or infinity given)")
         return Command(velocity=np.clip(a, -self.v_max, self.v_max))
@@ -171,9 +184,13 @@ class Episode:
         """
         s = self.state
         metrics = self.simulation.metrics()
-        out: dict[str, Any] = {"t": float(self.simulation.time), "chi": s.chi,
-                               "centroid_error": s.centroid_error, "rms_spread": s.rms_spread,
-                               "escaped": int(metrics["escaped"])}
+        out: dict[str, Any] = {
+            "t": float(self.simulation.time),
+            "chi": s.chi,
+            "centroid_error": s.centroid_error,
+            "rms_spread": s.rms_spread,
+            "escaped": int(metrics["escaped"]),
+        }
         if metrics["window_samples"]:
             out["L_mu"] = float(metrics["L_mu"])
             out["L_sigma"] = float(metrics["L_sigma"])

@@ -33,8 +33,7 @@ __all__ = ["HerdingEnv", "episode_seed"]
 SEED_RANGE = 2**31
 
 
-def episode_seed(seed: int | None, first: bool, scenario_seed: int,
-                 rng: np.random.Generator | None) -> int:
+def episode_seed(seed: int | None, first: bool, scenario_seed: int, rng: np.random.Generator | None) -> int:
     """The seed of the next episode.
 
     ``seed`` if given; else the scenario's seed for the first episode (so the
@@ -80,17 +79,37 @@ class HerdingEnv(gym.Env):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
 
-    def __init__(self, scenario: Scenario | str | Path | Mapping[str, Any] | None = None,
-                 overrides: Mapping[str, Any] | None = None, *, evaders: int | None = None,
-                 herders: int | None = None, backend: str | None = None,
-                 model: str | None = None, duration: float | None = None,
-                 observation: str = "full", k: int = 8, position_bound: float = 1000.0,
-                 goal_radius: float = 10.0, chi_threshold: float = 0.95,
-                 hold_time: float | None = 10.0, w_mu: float = 1.0, w_sigma: float = 0.5,
-                 w_chi: float = 1.0, render_mode: str | None = None,
-                 render_size: tuple[int, int] = (640, 360)) -> None:
-        s = build_scenario(scenario, overrides, evaders=evaders, herders=herders,
-                           backend=backend, model=model, duration=duration)
+    def __init__(
+        self,
+        scenario: Scenario | str | Path | Mapping[str, Any] | None = None,
+        overrides: Mapping[str, Any] | None = None,
+        *,
+        evaders: int | None = None,
+        herders: int | None = None,
+        backend: str | None = None,
+        model: str | None = None,
+        duration: float | None = None,
+        observation: str = "full",
+        k: int = 8,
+        position_bound: float = 1000.0,
+        goal_radius: float = 10.0,
+        chi_threshold: float = 0.95,
+        hold_time: float | None = 10.0,
+        w_mu: float = 1.0,
+        w_sigma: float = 0.5,
+        w_chi: float = 1.0,
+        render_mode: str | None = None,
+        render_size: tuple[int, int] = (640, 360),
+    ) -> None:
+        s = build_scenario(
+            scenario,
+            overrides,
+            evaders=evaders,
+            herders=herders,
+            backend=backend,
+            model=model,
+            duration=duration,
+        )
         task = Task(goal_radius, chi_threshold, hold_time, w_mu, w_sigma, w_chi)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ConfigError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
@@ -109,9 +128,9 @@ class HerdingEnv(gym.Env):
         """The simulation's exact observation now (what an expert controller sees)."""
         return self.episode.simulation.observation
 
-    def reset(self, *, seed: int | None = None,
-              options: dict[str, Any] | None = None
-              ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         """Start an episode: ``seed`` fixes it bit for bit (see :func:`episode_seed`)."""
         super().reset(seed=seed)
         prev = self.episode.rng if self._started else None
@@ -120,14 +139,18 @@ class HerdingEnv(gym.Env):
         self._np_random = self.episode.rng
         return self.view.observe(obs), self.episode.info()
 
-    def step(self, action: Any
-             ) -> tuple[dict[str, np.ndarray], float, bool, bool, dict[str, Any]]:
+    def step(self, action: Any) -> tuple[dict[str, np.ndarray], float, bool, bool, dict[str, Any]]:
         """One control period with the herders' velocities ``action`` (n, 2) [m/s]."""
         ep = self.episode
         obs = ep.advance(ep.command(action))
         terminated = ep.terminated
-        return (self.view.observe(obs), float(ep.reward), terminated,
-                ep.truncated and not terminated, ep.info())
+        return (
+            self.view.observe(obs),
+            float(ep.reward),
+            terminated,
+            ep.truncated and not terminated,
+            ep.info(),
+        )
 
     def render(self) -> np.ndarray | None:
         """The current frame (RGB uint8, height x width x 3) in ``rgb_array`` mode."""

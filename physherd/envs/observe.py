@@ -47,8 +47,9 @@ __all__ = ["TeamView", "AgentView", "nearest_evaders", "VIEWS"]
 VIEWS = ("full", "summary")
 
 
-def nearest_evaders(evaders: np.ndarray, points: np.ndarray, k: int,
-                    radius: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+def nearest_evaders(
+    evaders: np.ndarray, points: np.ndarray, k: int, radius: float | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """The k evaders nearest each point, relative to it, nearest first.
 
     Parameters
@@ -81,8 +82,11 @@ def nearest_evaders(evaders: np.ndarray, points: np.ndarray, k: int,
     rel = np.zeros((len(points), k, 2))
     mask = np.zeros((len(points), k), dtype=np.int8)
     rel[:, :take] = np.take_along_axis(d, idx[:, :, None], axis=1)
-    sensed = np.ones(idx.shape, dtype=bool) if radius is None else (
-        np.take_along_axis(d2, idx, axis=1) <= radius * radius)
+    sensed = (
+        np.ones(idx.shape, dtype=bool)
+        if radius is None
+        else (np.take_along_axis(d2, idx, axis=1) <= radius * radius)
+    )
     mask[:, :take] = sensed
     rel[:, :take][~sensed] = 0.0
     return rel, mask
@@ -104,24 +108,29 @@ class _Bounds:
 
     @classmethod
     def of(cls, scenario: Scenario, position_bound: float) -> _Bounds:
-        if not (isinstance(position_bound, (int, float)) and np.isfinite(position_bound)
-                and position_bound > 0):
-            raise ConfigError(f"position_bound must be a number of metres > 0, "
-                              f"got {position_bound!r}")
+        if not (
+            isinstance(position_bound, (int, float)) and np.isfinite(position_bound) and position_bound > 0
+        ):
+            raise ConfigError(f"position_bound must be a number of metres > 0, got {position_bound!r}")
         r = scenario.reference
-        speed = 10.0 * max(scenario.herders.v_max, scenario.herd.v_max,
-                           abs(r.nu) + abs(r.omega * r.amplitude))
+        speed = 10.0 * max(
+            scenario.herders.v_max, scenario.herd.v_max, abs(r.nu) + abs(r.omega * r.amplitude)
+        )
         return cls(float(position_bound), speed, scenario.duration)
 
     def common(self) -> dict[str, spaces.Space[Any]]:
-        return {"reference": _box((2,), self.position),
-                "reference_velocity": _box((2,), self.speed),
-                "time": spaces.Box(0.0, self.duration, shape=(1,), dtype=np.float64)}
+        return {
+            "reference": _box((2,), self.position),
+            "reference_velocity": _box((2,), self.speed),
+            "time": spaces.Box(0.0, self.duration, shape=(1,), dtype=np.float64),
+        }
 
     def common_values(self, obs: Observation) -> dict[str, np.ndarray]:
-        return {"reference": _clip(obs.reference, self.position),
-                "reference_velocity": _clip(obs.reference_velocity, self.speed),
-                "time": np.array([min(max(obs.t, 0.0), self.duration)])}
+        return {
+            "reference": _clip(obs.reference, self.position),
+            "reference_velocity": _clip(obs.reference_velocity, self.speed),
+            "time": np.array([min(max(obs.t, 0.0), self.duration)]),
+        }
 
 
 def _check_k(k: int) -> int:
@@ -145,8 +154,9 @@ class TeamView:
         Bound of every relative position [m] (and of x*); clipped to it.
     """
 
-    def __init__(self, scenario: Scenario, view: str = "full", k: int = 8,
-                 position_bound: float = 1000.0) -> None:
+    def __init__(
+        self, scenario: Scenario, view: str = "full", k: int = 8, position_bound: float = 1000.0
+    ) -> None:
         if view not in VIEWS:
             raise ConfigError(f"observation must be one of {', '.join(VIEWS)}; got {view!r}")
         self.view = view
@@ -158,9 +168,13 @@ class TeamView:
         if view == "full":
             own = {"evaders": _box((m, 2), P), "herders": _box((n, 2), P)}
         else:
-            own = {"herders": _box((n, 2), P), "nearest": _box((n, self.k, 2), P),
-                   "nearest_mask": spaces.MultiBinary((n, self.k)),
-                   "centroid": _box((2,), P), "spread": spaces.Box(0.0, P * P, (2,), np.float64)}
+            own = {
+                "herders": _box((n, 2), P),
+                "nearest": _box((n, self.k, 2), P),
+                "nearest_mask": spaces.MultiBinary((n, self.k)),
+                "centroid": _box((2,), P),
+                "spread": spaces.Box(0.0, P * P, (2,), np.float64),
+            }
         self.space = spaces.Dict({**own, **b.common()})
 
     def observe(self, obs: Observation) -> dict[str, np.ndarray]:
@@ -174,8 +188,12 @@ class TeamView:
         else:
             rel, mask = nearest_evaders(obs.evaders, obs.herders, self.k)
             c = obs.evaders.mean(axis=0)
-            out.update(nearest=_clip(rel, P), nearest_mask=mask, centroid=_clip(c - ref, P),
-                       spread=np.clip(np.mean((obs.evaders - c) ** 2, axis=0), 0.0, P * P))
+            out.update(
+                nearest=_clip(rel, P),
+                nearest_mask=mask,
+                centroid=_clip(c - ref, P),
+                spread=np.clip(np.mean((obs.evaders - c) ** 2, axis=0), 0.0, P * P),
+            )
         out.update(b.common_values(obs))
         return {key: out[key] for key in self.space.spaces}
 
@@ -196,27 +214,35 @@ class AgentView:
         Bound of every relative position [m]; clipped to it.
     """
 
-    def __init__(self, scenario: Scenario, k: int = 8, sensing_radius: float | None = None,
-                 position_bound: float = 1000.0) -> None:
+    def __init__(
+        self,
+        scenario: Scenario,
+        k: int = 8,
+        sensing_radius: float | None = None,
+        position_bound: float = 1000.0,
+    ) -> None:
         self.k = _check_k(k)
         if sensing_radius is not None and not (
-                isinstance(sensing_radius, (int, float)) and np.isfinite(sensing_radius)
-                and sensing_radius > 0):
-            raise ConfigError(f"sensing_radius must be None or a number of metres > 0, "
-                              f"got {sensing_radius!r}")
+            isinstance(sensing_radius, (int, float)) and np.isfinite(sensing_radius) and sensing_radius > 0
+        ):
+            raise ConfigError(
+                f"sensing_radius must be None or a number of metres > 0, got {sensing_radius!r}"
+            )
         self.radius = None if sensing_radius is None else float(sensing_radius)
         self.bounds = b = _Bounds.of(scenario, position_bound)
         self.n = n = scenario.herders.count
         P = b.position
-        self.space = spaces.Dict({
-            "position": _box((2,), P),
-            "herders": _box((n - 1, 2), 2 * P),
-            "evaders": _box((self.k, 2), P),
-            "evaders_mask": spaces.MultiBinary(self.k),
-            "sensed_centroid": _box((2,), P),
-            "sensed_fraction": spaces.Box(0.0, 1.0, (1,), np.float64),
-            **{key: s for key, s in b.common().items() if key != "reference"},
-        })
+        self.space = spaces.Dict(
+            {
+                "position": _box((2,), P),
+                "herders": _box((n - 1, 2), 2 * P),
+                "evaders": _box((self.k, 2), P),
+                "evaders_mask": spaces.MultiBinary(self.k),
+                "sensed_centroid": _box((2,), P),
+                "sensed_fraction": spaces.Box(0.0, 1.0, (1,), np.float64),
+                **{key: s for key, s in b.common().items() if key != "reference"},
+            }
+        )
 
     def observe(self, obs: Observation) -> list[dict[str, np.ndarray]]:
         """Every herder's observation, herder i's at index i."""
@@ -236,13 +262,15 @@ class AgentView:
         out = []
         for i in range(self.n):
             others = np.roll(u, -i, axis=0)[1:] - u[i]
-            out.append({
-                "position": _clip(u[i] - obs.reference, P),
-                "herders": _clip(others, 2 * P),
-                "evaders": _clip(rel[i], P),
-                "evaders_mask": mask[i].copy(),
-                "sensed_centroid": _clip(centroid[i], P),
-                "sensed_fraction": np.array([count[i] / len(obs.evaders)]),
-                **{key: v.copy() for key, v in common.items()},
-                })
+            out.append(
+                {
+                    "position": _clip(u[i] - obs.reference, P),
+                    "herders": _clip(others, 2 * P),
+                    "evaders": _clip(rel[i], P),
+                    "evaders_mask": mask[i].copy(),
+                    "sensed_centroid": _clip(centroid[i], P),
+                    "sensed_fraction": np.array([count[i] / len(obs.evaders)]),
+                    **{key: v.copy() for key, v in common.items()},
+                }
+            )
         return [{key: o[key] for key in self.space.spaces} for o in out]

@@ -57,20 +57,43 @@ class HerdingParallelEnv(ParallelEnv):  # type: ignore[misc]
         Frame width and height [pixels].
     """
 
-    metadata: dict[str, Any] = {"name": "physherd_herding_v0", "render_modes": ["rgb_array"],
-                                "render_fps": 25}
+    metadata: dict[str, Any] = {
+        "name": "physherd_herding_v0",
+        "render_modes": ["rgb_array"],
+        "render_fps": 25,
+    }
 
-    def __init__(self, scenario: Scenario | str | Path | Mapping[str, Any] | None = None,
-                 overrides: Mapping[str, Any] | None = None, *, evaders: int | None = None,
-                 herders: int | None = None, backend: str | None = None,
-                 model: str | None = None, duration: float | None = None, k: int = 8,
-                 sensing_radius: float | None = None, position_bound: float = 1000.0,
-                 goal_radius: float = 10.0, chi_threshold: float = 0.95,
-                 hold_time: float | None = 10.0, w_mu: float = 1.0, w_sigma: float = 0.5,
-                 w_chi: float = 1.0, render_mode: str | None = None,
-                 render_size: tuple[int, int] = (640, 360)) -> None:
-        s = build_scenario(scenario, overrides, evaders=evaders, herders=herders,
-                           backend=backend, model=model, duration=duration)
+    def __init__(
+        self,
+        scenario: Scenario | str | Path | Mapping[str, Any] | None = None,
+        overrides: Mapping[str, Any] | None = None,
+        *,
+        evaders: int | None = None,
+        herders: int | None = None,
+        backend: str | None = None,
+        model: str | None = None,
+        duration: float | None = None,
+        k: int = 8,
+        sensing_radius: float | None = None,
+        position_bound: float = 1000.0,
+        goal_radius: float = 10.0,
+        chi_threshold: float = 0.95,
+        hold_time: float | None = 10.0,
+        w_mu: float = 1.0,
+        w_sigma: float = 0.5,
+        w_chi: float = 1.0,
+        render_mode: str | None = None,
+        render_size: tuple[int, int] = (640, 360),
+    ) -> None:
+        s = build_scenario(
+            scenario,
+            overrides,
+            evaders=evaders,
+            herders=herders,
+            backend=backend,
+            model=model,
+            duration=duration,
+        )
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ConfigError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.scenario = s
@@ -83,10 +106,14 @@ class HerdingParallelEnv(ParallelEnv):  # type: ignore[misc]
         self.agents: list[str] = []
         v = s.herders.v_max
         self.observation_spaces = {a: self.view.space for a in self.possible_agents}
-        self.action_spaces = {a: spaces.Box(-v, v, shape=(2,), dtype=np.float64)
-                              for a in self.possible_agents}
-        self.episode = Episode(s, Task(goal_radius, chi_threshold, hold_time, w_mu, w_sigma,
-                                       w_chi), render_size if render_mode else None)
+        self.action_spaces = {
+            a: spaces.Box(-v, v, shape=(2,), dtype=np.float64) for a in self.possible_agents
+        }
+        self.episode = Episode(
+            s,
+            Task(goal_radius, chi_threshold, hold_time, w_mu, w_sigma, w_chi),
+            render_size if render_mode else None,
+        )
         self._started = False
 
     def observation_space(self, agent: str) -> spaces.Space[Any]:
@@ -97,8 +124,9 @@ class HerdingParallelEnv(ParallelEnv):  # type: ignore[misc]
         """Herder ``agent``'s action space: its velocity command (2,) [m/s]."""
         return self.action_spaces[agent]
 
-    def reset(self, seed: int | None = None, options: dict[str, Any] | None = None
-              ) -> tuple[dict[str, dict[str, np.ndarray]], dict[str, dict[str, Any]]]:
+    def reset(
+        self, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[dict[str, dict[str, np.ndarray]], dict[str, dict[str, Any]]]:
         """Start an episode (seeds as Herding-v0's: :func:`~physherd.envs.herding.episode_seed`)."""
         prev = self.episode.rng if self._started else None
         obs = self.episode.start(episode_seed(seed, not self._started, self.scenario.seed, prev))
@@ -121,9 +149,13 @@ class HerdingParallelEnv(ParallelEnv):  # type: ignore[misc]
         obs = ep.advance(ep.command(joint))
         terminated = ep.terminated
         truncated = ep.truncated and not terminated
-        out = (self._observations(obs), {a: float(ep.reward) for a in self.agents},
-               {a: terminated for a in self.agents}, {a: truncated for a in self.agents},
-               self._infos())
+        out = (
+            self._observations(obs),
+            {a: float(ep.reward) for a in self.agents},
+            {a: terminated for a in self.agents},
+            {a: truncated for a in self.agents},
+            self._infos(),
+        )
         if terminated or truncated:
             self.agents = []
         return out

@@ -39,8 +39,13 @@ class EpisodeRenderer:
         The video renderer's cameras.
     """
 
-    def __init__(self, scenario: Scenario, evader_models: np.ndarray,
-                 size: tuple[int, int] = (640, 360), camera: str = "follow") -> None:
+    def __init__(
+        self,
+        scenario: Scenario,
+        evader_models: np.ndarray,
+        size: tuple[int, int] = (640, 360),
+        camera: str = "follow",
+    ) -> None:
         settings = VideoSettings(size=(int(size[0]), int(size[1])), camera=camera)
         self.drawer = FrameDrawer(scenario, evader_models, settings)
         self.history = History(scenario, settings.trail)
@@ -50,12 +55,16 @@ class EpisodeRenderer:
         """Take the episode's next instant (the herd's convex hull is drawn, Eq. 11)."""
         hull = convex_hull_vertices(obs.evaders)
         self._last = Instant(
-            t=float(obs.t), evaders=np.array(obs.evaders, dtype=np.float64),
+            t=float(obs.t),
+            evaders=np.array(obs.evaders, dtype=np.float64),
             herders=np.array(obs.herders, dtype=np.float64),
-            reference=np.array(obs.reference, dtype=np.float64), hull=hull,
-            labels=np.zeros(len(hull), dtype=np.intp), centres=np.zeros((0, 2)),
+            reference=np.array(obs.reference, dtype=np.float64),
+            hull=hull,
+            labels=np.zeros(len(hull), dtype=np.intp),
+            centres=np.zeros((0, 2)),
             controlled=np.zeros(0, dtype=np.intp),
-            heading=None if obs.herder_heading is None else np.array(obs.herder_heading))
+            heading=None if obs.herder_heading is None else np.array(obs.herder_heading),
+        )
         self.history.add(self._last)
 
     def frame(self) -> np.ndarray:

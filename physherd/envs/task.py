@@ -78,8 +78,9 @@ class Task:
         if min(self.w_mu, self.w_sigma, self.w_chi) < 0:
             raise ConfigError("reward weights w_mu, w_sigma, w_chi must be >= 0")
         h = self.hold_time
-        if h is not None and (isinstance(h, bool) or not isinstance(h, (int, float))
-                              or not math.isfinite(h) or h < 0):
+        if h is not None and (
+            isinstance(h, bool) or not isinstance(h, (int, float)) or not math.isfinite(h) or h < 0
+        ):
             raise ConfigError(f"hold_time must be None or a number of seconds >= 0, got {h!r}")
 
     def hold_steps(self, dt: float) -> int | None:
@@ -116,8 +117,11 @@ class TaskState:
         self.rms_spread = float(np.sqrt(np.sum(np.mean((evaders - c) ** 2, axis=0))))
         self.chi = goal_fraction(evaders, reference, t.goal_radius)
         self.streak = self.streak + 1 if self.chi >= t.chi_threshold else 0
-        return (-t.w_mu * self.centroid_error / t.goal_radius
-                - t.w_sigma * self.rms_spread / t.goal_radius + t.w_chi * self.chi)
+        return (
+            -t.w_mu * self.centroid_error / t.goal_radius
+            - t.w_sigma * self.rms_spread / t.goal_radius
+            + t.w_chi * self.chi
+        )
 
     @property
     def achieved(self) -> bool:

@@ -12,5 +12,15 @@ from .interaction import interaction_jacobian, interaction_velocity
 from .inverse import Inverse
 from .strombom import Strombom, StrombomFlock
 
-__all__ = ["HerderRepulsion", "Inverse", "Exponential", "Herd", "build_herd", "model_by_id",
-           "interaction_velocity", "interaction_jacobian", "Strombom", "StrombomFlock"]
+__all__ = [
+    "HerderRepulsion",
+    "Inverse",
+    "Exponential",
+    "Herd",
+    "build_herd",
+    "model_by_id",
+    "interaction_velocity",
+    "interaction_jacobian",
+    "Strombom",
+    "StrombomFlock",
+]

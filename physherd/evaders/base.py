@@ -88,8 +88,9 @@ class HerderRepulsion:
         """
         raise NotImplementedError
 
-    def gradient(self, d: np.ndarray, r2: np.ndarray, p: Mapping[str, np.ndarray],
-                 clamped: np.ndarray) -> np.ndarray:
+    def gradient(
+        self, d: np.ndarray, r2: np.ndarray, p: Mapping[str, np.ndarray], clamped: np.ndarray
+    ) -> np.ndarray:
         """Gradient ``dv_j / dd_ij`` of :meth:`velocity`, shape (k, n, 2, 2).
 
         Pairs flagged in ``clamped`` (closer than the herd's minimum distance)

@@ -33,8 +33,13 @@ class Exponential(HerderRepulsion):
     parameters = (
         Parameter("theta", 1.2, "1/s", "theta_j of theta d exp(-|d|^2/sigma^2)", positive=True),
         Parameter("sigma", 20.0, "m", "sigma of the Gaussian weight", positive=True),
-        Parameter("tau", 10.0, "m", "alertness distance: with no herder closer the gain is "
-                  "beta theta", positive=True),
+        Parameter(
+            "tau",
+            10.0,
+            "m",
+            "alertness distance: with no herder closer the gain is beta theta",
+            positive=True,
+        ),
         Parameter("beta", 0.5, "", "calm-down factor beta", minimum=0.0),
     )
 
@@ -42,8 +47,10 @@ class Exponential(HerderRepulsion):
     def check(cls, values: Mapping[str, Any], min_distance: float) -> None:
         """sigma must not be below the distance clamp."""
         if values["sigma"] < min_distance:
-            raise ConfigError(f"herd.exponential_sigma ({values['sigma']!r} m) must be >= "
-                              f"herd.min_distance ({min_distance!r} m)")
+            raise ConfigError(
+                f"herd.exponential_sigma ({values['sigma']!r} m) must be >= "
+                f"herd.min_distance ({min_distance!r} m)"
+            )
 
     @staticmethod
     def gain(r2: np.ndarray, p: Mapping[str, np.ndarray]) -> np.ndarray:
@@ -55,8 +62,9 @@ class Exponential(HerderRepulsion):
         w = np.exp(-r2 / (p["sigma"] ** 2)[:, None])
         return self.gain(r2, p)[:, None] * np.einsum("kn,knc->kc", w, d)
 
-    def gradient(self, d: np.ndarray, r2: np.ndarray, p: Mapping[str, np.ndarray],
-                 clamped: np.ndarray) -> np.ndarray:
+    def gradient(
+        self, d: np.ndarray, r2: np.ndarray, p: Mapping[str, np.ndarray], clamped: np.ndarray
+    ) -> np.ndarray:
         # d/dd (d exp(-r^2/s^2)) = exp(-r^2/s^2) (I - 2 d d^T / s^2)
         s2 = (p["sigma"] ** 2)[:, None, None, None]
         w = np.where(clamped, 0.0, np.exp(-r2 / (p["sigma"] ** 2)[:, None]))

@@ -72,7 +72,8 @@ class Herd:
     call_period: float = 1.0
     interactions: str = "numpy"
     _last: tuple[np.ndarray, np.ndarray, np.ndarray] | None = field(
-        default=None, init=False, repr=False, compare=False)
+        default=None, init=False, repr=False, compare=False
+    )
 
     def __post_init__(self) -> None:
         self.model_ids = np.asarray(self.model_ids, dtype=np.int8)
@@ -84,16 +85,14 @@ class Herd:
         """Number of evaders m."""
         return len(self.model_ids)
 
-    def _pairs(self, x: np.ndarray, u: np.ndarray
-               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _pairs(self, x: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         d = x[:, None, :] - u[None, :, :]
         r2 = np.einsum("knc,knc->kn", d, d)
-        eps2 = self.min_distance ** 2
+        eps2 = self.min_distance**2
         clamped = r2 < eps2
         return d, np.maximum(r2, eps2), clamped
 
-    def _select(self, idx: np.ndarray
-                ) -> Iterator[tuple[HerderRepulsion, np.ndarray, dict[str, np.ndarray]]]:
+    def _select(self, idx: np.ndarray) -> Iterator[tuple[HerderRepulsion, np.ndarray, dict[str, np.ndarray]]]:
         """Yield (model, rows into idx, parameters of those evaders)."""
         ids = self.model_ids[idx]
         for model in self._groups:
@@ -102,8 +101,7 @@ class Herd:
                 ev = idx[rows]
                 yield model, rows, {p.name: self.params[p.name][ev] for p in model.parameters}
 
-    def herder_velocity(self, x: np.ndarray, u: np.ndarray,
-                        idx: np.ndarray | None = None) -> np.ndarray:
+    def herder_velocity(self, x: np.ndarray, u: np.ndarray, idx: np.ndarray | None = None) -> np.ndarray:
         """f^h of the evaders ``idx`` (all if omitted) at positions ``x`` [m/s].
 
         Parameters
@@ -122,8 +120,7 @@ class Herd:
             out[rows] = model.velocity(d[rows], r2[rows], p)
         return out
 
-    def herder_gradient(self, x: np.ndarray, u: np.ndarray, idx: np.ndarray
-                        ) -> tuple[np.ndarray, np.ndarray]:
+    def herder_gradient(self, x: np.ndarray, u: np.ndarray, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """f^h of evaders ``idx`` and its gradient ``df_j / dd_ij``.
 
         Returns
@@ -167,16 +164,17 @@ class Herd:
             v = v.copy()
         if self.noise > 0:
             v = v + (self.noise / np.sqrt(self.call_period)) * self.rng.standard_normal(  # type: ignore[union-attr]
-                v.shape)
+                v.shape
+            )
         return v
 
     def controller_model(self) -> Herd:
         """The herd as a model-based controller sees it: these dynamics without the noise."""
         return self if self.noise == 0 else replace(self, noise=0.0, rng=None)
 
-    def controlled_dynamics(self, x: np.ndarray, u: np.ndarray, controlled: np.ndarray,
-                            model: str = "reduced"
-                            ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def controlled_dynamics(
+        self, x: np.ndarray, u: np.ndarray, controlled: np.ndarray, model: str = "reduced"
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """f_E and its Jacobians for the controlled evaders E (Eq. 9).
 
         What Implicit Control needs of the evaders
@@ -212,8 +210,7 @@ class Herd:
         xe = x[e]
         fh, g = self.herder_gradient(xe, u, e)
         sources, self_index = (xe, np.arange(p)) if model == "reduced" else (x, e)
-        fe, self_block, cross = interaction_jacobian(xe, self.gain[e], sources, self_index,
-                                                     self.min_distance)
+        fe, self_block, cross = interaction_jacobian(xe, self.gain[e], sources, self_index, self.min_distance)
         dfdx_blocks = cross[:, self_index] if model == "full" else cross
         dfdx_blocks = dfdx_blocks.copy()
         dfdx_blocks[np.arange(p), np.arange(p)] += self_block + g.sum(axis=1)
@@ -255,8 +252,7 @@ def build_herd(spec: HerdSpec, rng: np.random.Generator, call_period: float = 1.
         return models[0].flock(spec, rng, call_period)
     if len(models) == 2:
         first, second = models
-        ids = np.where(rng.random(m) < spec.mix_probability, second.model_id,
-                       first.model_id).astype(np.int8)
+        ids = np.where(rng.random(m) < spec.mix_probability, second.model_id, first.model_id).astype(np.int8)
     else:
         ids = np.full(m, models[0].model_id, dtype=np.int8)
     factor = np.ones(m)
@@ -274,12 +270,18 @@ def build_herd(spec: HerdSpec, rng: np.random.Generator, call_period: float = 1.
             rows = ids == model.model_id
             params[model.spread_parameter][rows] *= factor[rows]
     gain = spec.repulsion_gain * factor  # g_j = gamma theta_j scales with theta_j
-    return Herd(ids, params, gain, spec.min_distance, spec.noise, rng, call_period,
-                resolve_interactions(spec.interactions, m))
+    return Herd(
+        ids,
+        params,
+        gain,
+        spec.min_distance,
+        spec.noise,
+        rng,
+        call_period,
+        resolve_interactions(spec.interactions, m),
+    )
 
 
 def _models_of(name: str) -> list[Any]:
     """The registered model(s) a ``herd.model`` names (two for a mix)."""
     return [EVADER_MODELS.get(n) for n in MIXES.get(name, (name,))]
-
-

@@ -34,9 +34,16 @@ import numpy as np
 from ..errors import ConfigError
 from .base import outer
 
-__all__ = ["interaction_velocity", "interaction_jacobian", "DEFAULT_BLOCK_PAIRS",
-           "INTERACTION_BACKENDS", "AUTO_NUMPY_MAX", "AUTO_FMM_MIN",
-           "resolve_interactions", "repulsion_velocity"]
+__all__ = [
+    "interaction_velocity",
+    "interaction_jacobian",
+    "DEFAULT_BLOCK_PAIRS",
+    "INTERACTION_BACKENDS",
+    "AUTO_NUMPY_MAX",
+    "AUTO_FMM_MIN",
+    "resolve_interactions",
+    "repulsion_velocity",
+]
 
 #: Pairs per block: 32768 float64 pairs are 256 KiB per scratch array.
 DEFAULT_BLOCK_PAIRS = 1 << 15
@@ -59,17 +66,19 @@ def resolve_interactions(name: str, count: int) -> str:
     """
     have = {"numpy": True, "compiled": _installed("numba"), "fmm": _installed("pyfmmlib")}
     if name == "auto":
-        order = (("numpy",) if count <= AUTO_NUMPY_MAX else
-                 ("compiled", "fmm", "numpy") if count < AUTO_FMM_MIN else
-                 ("fmm", "compiled", "numpy"))
+        order = (
+            ("numpy",)
+            if count <= AUTO_NUMPY_MAX
+            else ("compiled", "fmm", "numpy")
+            if count < AUTO_FMM_MIN
+            else ("fmm", "compiled", "numpy")
+        )
         return next(b for b in order if have[b])
     if name not in have:
-        raise ConfigError(f"herd.interactions must be one of {', '.join(INTERACTION_BACKENDS)}; "
-                          f"got {name!r}")
+        raise ConfigError(f"herd.interactions must be one of {', '.join(INTERACTION_BACKENDS)}; got {name!r}")
     if not have[name]:
         package = "numba" if name == "compiled" else "pyfmmlib"
-        raise ConfigError(f"herd.interactions = {name!r} needs {package}: "
-                          f"pip install 'physherd[massive]'")
+        raise ConfigError(f"herd.interactions = {name!r} needs {package}: pip install 'physherd[massive]'")
     return name
 
 
@@ -78,9 +87,13 @@ def _installed(package: str) -> bool:
     return importlib.util.find_spec(package) is not None
 
 
-def repulsion_velocity(x: np.ndarray, gain: np.ndarray, min_distance: float,
-                       targets: np.ndarray | None = None, backend: str = "numpy"
-                       ) -> np.ndarray:
+def repulsion_velocity(
+    x: np.ndarray,
+    gain: np.ndarray,
+    min_distance: float,
+    targets: np.ndarray | None = None,
+    backend: str = "numpy",
+) -> np.ndarray:
     """f^e of the ``targets`` (all if omitted) by the named backend [m/s].
 
     ``backend`` is a resolved name (:func:`resolve_interactions`): ``"numpy"``
@@ -90,17 +103,23 @@ def repulsion_velocity(x: np.ndarray, gain: np.ndarray, min_distance: float,
         return interaction_velocity(x, gain, min_distance, targets)
     if backend == "compiled":
         from .interaction_compiled import compiled_velocity
+
         return compiled_velocity(x, gain, min_distance, targets)
     if backend == "fmm":
         from .interaction_fmm import fmm_velocity
+
         return fmm_velocity(x, gain, min_distance, targets)
     raise ConfigError(f"unknown interaction backend {backend!r}")
 
 
-def interaction_velocity(x: np.ndarray, gain: np.ndarray, min_distance: float,
-                         targets: np.ndarray | None = None,
-                         block_pairs: int = DEFAULT_BLOCK_PAIRS) -> np.ndarray:
-    """Repulsion velocity that all evaders ``x`` induce on the ``targets``.
+def interaction_velocity(
+    x: np.ndarray,
+    gain: np.ndarray,
+    min_distance: float,
+    targets: np.ndarray | None = None,
+    block_pairs: int = DEFAULT_BLOCK_PAIRS,
+) -> np.ndarray:
+    """Repulsion velocity, shape (len(targets), 2), that all evaders ``x`` induce on the ``targets``.
 
     Exact: every pair is evaluated, O(m k) time for k targets and
     O(m + block_pairs) memory.
@@ -118,10 +137,6 @@ def interaction_velocity(x: np.ndarray, gain: np.ndarray, min_distance: float,
         Indices of the evaders to evaluate; all when omitted.
     block_pairs : int
         Pairs evaluated per block (at least two target rows per block).
-
-    Returns
-    -------
-    ndarray, shape (len(targets), 2)
     """
     x = np.asarray(x, dtype=float)
     m = len(x)
@@ -145,15 +160,15 @@ def interaction_velocity(x: np.ndarray, gain: np.ndarray, min_distance: float,
         if n == 1 and a > 0:  # never a lone row (see the module docstring)
             a, n = a - 1, 2
         ddx, ddy, rr, tt = dx[:n], dy[:n], r2[:n], tmp[:n]
-        np.subtract(tx[a:a + n, None], sx, out=ddx)
-        np.subtract(ty[a:a + n, None], sy, out=ddy)
+        np.subtract(tx[a : a + n, None], sx, out=ddx)
+        np.subtract(ty[a : a + n, None], sy, out=ddy)
         np.square(ddx, out=rr)  # = ddx * ddx exactly, twice as fast
         np.square(ddy, out=tt)
         rr += tt
         np.maximum(rr, eps2, out=rr)
         np.divide(1.0, rr, out=rr)
-        np.einsum("ij,ij->i", ddx, rr, out=out[a:a + n, 0])
-        np.einsum("ij,ij->i", ddy, rr, out=out[a:a + n, 1])
+        np.einsum("ij,ij->i", ddx, rr, out=out[a : a + n, 0])
+        np.einsum("ij,ij->i", ddy, rr, out=out[a : a + n, 1])
     out *= g[:, None]
     return out
 
@@ -174,9 +189,9 @@ def _scratch(rows: int, m: int) -> tuple[np.ndarray, ...]:
     return buf
 
 
-def interaction_jacobian(xe: np.ndarray, ge: np.ndarray, sources: np.ndarray,
-                         self_index: np.ndarray, min_distance: float
-                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def interaction_jacobian(
+    xe: np.ndarray, ge: np.ndarray, sources: np.ndarray, self_index: np.ndarray, min_distance: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Velocity and position derivatives of f^e for a few evaders E.
 
     Parameters

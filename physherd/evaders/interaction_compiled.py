@@ -118,8 +118,20 @@ def _all_pairs(x, y, eps2, cx, cy):  # pragma: no cover
     for j in range(0, m4, 4):
         lo = j + 4
         a0, a1, a2, a3, b0, b1, b2, b3 = _rows4(
-            x[j], x[j + 1], x[j + 2], x[j + 3], y[j], y[j + 1], y[j + 2], y[j + 3],
-            x[lo:], y[lo:], cx[lo:], cy[lo:], eps2)
+            x[j],
+            x[j + 1],
+            x[j + 2],
+            x[j + 3],
+            y[j],
+            y[j + 1],
+            y[j + 2],
+            y[j + 3],
+            x[lo:],
+            y[lo:],
+            cx[lo:],
+            cy[lo:],
+            eps2,
+        )
         cx[j] += a0
         cx[j + 1] += a1
         cx[j + 2] += a2
@@ -148,8 +160,9 @@ def _targets(tx, ty, sx, sy, eps2, out):  # pragma: no cover - compiled by numba
         out[j, 1] = ay
 
 
-def compiled_velocity(x: np.ndarray, gain: np.ndarray, min_distance: float,
-                      targets: np.ndarray | None = None) -> np.ndarray:
+def compiled_velocity(
+    x: np.ndarray, gain: np.ndarray, min_distance: float, targets: np.ndarray | None = None
+) -> np.ndarray:
     """Repulsion velocity of all evaders ``x`` on the ``targets`` (all if omitted) [m/s].
 
     Parameters and result as

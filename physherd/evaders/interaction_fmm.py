@@ -37,19 +37,33 @@ def _laplace_field(x: np.ndarray) -> np.ndarray:
     m = len(x)
     none2 = np.zeros((2, 1), order="F")
     ier, _, fld, *_ = pyfmmlib.lfmm2dparttarg(
-        iprec=FMM_PRECISION, source=np.asfortranarray(x.T), ifcharge=1,
-        charge=np.ones(m, dtype=complex), ifdipole=0, dipstr=np.zeros(m, dtype=complex),
-        dipvec=np.zeros((2, m), order="F"), ifpot=0, iffld=1, ifhess=0,
-        ntarget=0, target=none2, ifpottarg=0, pottarg=np.zeros(1, dtype=complex),
-        iffldtarg=0, fldtarg=none2.astype(complex), ifhesstarg=0,
-        hesstarg=np.zeros((3, 1), dtype=complex, order="F"))
+        iprec=FMM_PRECISION,
+        source=np.asfortranarray(x.T),
+        ifcharge=1,
+        charge=np.ones(m, dtype=complex),
+        ifdipole=0,
+        dipstr=np.zeros(m, dtype=complex),
+        dipvec=np.zeros((2, m), order="F"),
+        ifpot=0,
+        iffld=1,
+        ifhess=0,
+        ntarget=0,
+        target=none2,
+        ifpottarg=0,
+        pottarg=np.zeros(1, dtype=complex),
+        iffldtarg=0,
+        fldtarg=none2.astype(complex),
+        ifhesstarg=0,
+        hesstarg=np.zeros((3, 1), dtype=complex, order="F"),
+    )
     if ier != 0:
         raise ArithmeticError(f"pyfmmlib lfmm2dparttarg failed (ier = {ier})")
     return np.ascontiguousarray(fld.real.T)
 
 
-def fmm_velocity(x: np.ndarray, gain: np.ndarray, min_distance: float,
-                 targets: np.ndarray | None = None) -> np.ndarray:
+def fmm_velocity(
+    x: np.ndarray, gain: np.ndarray, min_distance: float, targets: np.ndarray | None = None
+) -> np.ndarray:
     """Repulsion velocity of all evaders ``x`` on the ``targets`` (all if omitted) [m/s].
 
     Parameters and result as

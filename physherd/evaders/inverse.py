@@ -27,18 +27,24 @@ class Inverse(HerderRepulsion):
     label = "Inverse"
     colour = (31, 119, 180)
     parameters = (
-        Parameter("theta", 1200.0, "m^3/s", "theta_j of theta d/|d|^3 (the paper's 1.2 in 10 m "
-                  "units)", positive=True),
+        Parameter(
+            "theta",
+            1200.0,
+            "m^3/s",
+            "theta_j of theta d/|d|^3 (the paper's 1.2 in 10 m units)",
+            positive=True,
+        ),
     )
 
     def velocity(self, d: np.ndarray, r2: np.ndarray, p: Mapping[str, np.ndarray]) -> np.ndarray:
-        w = r2 ** -1.5
+        w = r2**-1.5
         return p["theta"][:, None] * np.einsum("kn,knc->kc", w, d)
 
-    def gradient(self, d: np.ndarray, r2: np.ndarray, p: Mapping[str, np.ndarray],
-                 clamped: np.ndarray) -> np.ndarray:
+    def gradient(
+        self, d: np.ndarray, r2: np.ndarray, p: Mapping[str, np.ndarray], clamped: np.ndarray
+    ) -> np.ndarray:
         # d/dd (d / r^3) = I / r^3 - 3 d d^T / r^5
-        inv3 = np.where(clamped, 0.0, r2 ** -1.5)
-        inv5 = np.where(clamped, 0.0, r2 ** -2.5)
+        inv3 = np.where(clamped, 0.0, r2**-1.5)
+        inv5 = np.where(clamped, 0.0, r2**-2.5)
         g = np.eye(2) * inv3[..., None, None] - 3.0 * outer(d) * inv5[..., None, None]
         return p["theta"][:, None, None, None] * g

@@ -72,9 +72,17 @@ from .base import HerderRepulsion
 if TYPE_CHECKING:
     from ..scenario import HerdSpec
 
-__all__ = ["Strombom", "StrombomParameters", "StrombomFlock", "neighbour_repulsion",
-           "local_centre_attraction", "herder_repulsion_unit", "random_unit_vectors",
-           "strombom_heading", "STROMBOM_MODEL_ID"]
+__all__ = [
+    "Strombom",
+    "StrombomParameters",
+    "StrombomFlock",
+    "neighbour_repulsion",
+    "local_centre_attraction",
+    "herder_repulsion_unit",
+    "random_unit_vectors",
+    "strombom_heading",
+    "STROMBOM_MODEL_ID",
+]
 
 #: Model id of Strömbom agents in a herd's ``model_ids`` (0 Inverse, 1 Exponential).
 STROMBOM_MODEL_ID = 2
@@ -134,8 +142,7 @@ def local_centre_attraction(x: np.ndarray, n: int, tree: cKDTree | None = None) 
     return unit_rows(lcm - x)
 
 
-def herder_repulsion_unit(x: np.ndarray, u: np.ndarray, r_s: float
-                          ) -> tuple[np.ndarray, np.ndarray]:
+def herder_repulsion_unit(x: np.ndarray, u: np.ndarray, r_s: float) -> tuple[np.ndarray, np.ndarray]:
     """``R^s_i``: normalised sum of unit vectors away from the herders within r_s.
 
     Parameters
@@ -210,9 +217,13 @@ class StrombomParameters:
     graze: float = 0.05
 
 
-def strombom_heading(x: np.ndarray, u: np.ndarray, heading: np.ndarray,
-                     p: StrombomParameters, rng: np.random.Generator
-                     ) -> tuple[np.ndarray, np.ndarray]:
+def strombom_heading(
+    x: np.ndarray,
+    u: np.ndarray,
+    heading: np.ndarray,
+    p: StrombomParameters,
+    rng: np.random.Generator,
+) -> tuple[np.ndarray, np.ndarray]:
     """One step of Strömbom's agents: new unit headings and who moves.
 
     ``H' = h H + c C + rho_a R^a + rho_s R^s + e eps`` for agents with a
@@ -273,8 +284,14 @@ class StrombomFlock:
 
     interactions = "kdtree"
 
-    def __init__(self, count: int, params: StrombomParameters, rng: np.random.Generator,
-                 call_period: float, surrogate: object) -> None:
+    def __init__(
+        self,
+        count: int,
+        params: StrombomParameters,
+        rng: np.random.Generator,
+        call_period: float,
+        surrogate: object,
+    ) -> None:
         self.params = params
         self.rng = rng
         self.call_period = float(call_period)
@@ -302,9 +319,13 @@ class StrombomFlock:
         """
         tau = self.params.step_time
         if self._calls * self.call_period >= self._steps * tau - 1e-9 * tau:
-            self.heading, moving = strombom_heading(np.asarray(x, dtype=float),
-                                                    np.asarray(u, dtype=float),
-                                                    self.heading, self.params, self.rng)
+            self.heading, moving = strombom_heading(
+                np.asarray(x, dtype=float),
+                np.asarray(u, dtype=float),
+                self.heading,
+                self.params,
+                self.rng,
+            )
             self._velocity = self.params.speed * self.heading * moving[:, None]
             self._steps += 1
         self._calls += 1
@@ -355,15 +376,15 @@ class Strombom(HerderRepulsion):
     spread_parameter = ""
     parameters = tuple(_parameter(f.name, f.default) for f in fields(StrombomParameters))
 
-    def flock(self, spec: HerdSpec, rng: np.random.Generator, call_period: float
-              ) -> StrombomFlock:
+    def flock(self, spec: HerdSpec, rng: np.random.Generator, call_period: float) -> StrombomFlock:
         """The flock of ``spec``; its controller surrogate is the Inverse herd of ``spec``.
 
         Draws nothing itself (the surrogate draws only with ``herd.spread > 0``).
         """
         from .herd import build_herd
 
-        params = StrombomParameters(**{f.name: getattr(spec, f"strombom_{f.name}")
-                                       for f in fields(StrombomParameters)})
+        params = StrombomParameters(
+            **{f.name: getattr(spec, f"strombom_{f.name}") for f in fields(StrombomParameters)}
+        )
         surrogate = build_herd(replace(spec, model="inverse", noise=0.0), rng)
         return StrombomFlock(spec.count, params, rng, call_period, surrogate)

@@ -15,7 +15,23 @@ from .renderer import LiveVideo, VideoRenderer, render_run, scenario_evader_mode
 from .settings import VideoSettings, frame_count
 from .video import FrameList, VideoFile, open_video
 
-__all__ = ["Camera", "FollowCamera", "fit_camera", "scene_bounds", "FrameDrawer", "Instant",
-           "SavedRun", "instant_from_step", "load_run", "LiveVideo", "VideoRenderer",
-           "render_run", "scenario_evader_models", "VideoSettings", "frame_count",
-           "FrameList", "VideoFile", "open_video"]
+__all__ = [
+    "Camera",
+    "FollowCamera",
+    "fit_camera",
+    "scene_bounds",
+    "FrameDrawer",
+    "Instant",
+    "SavedRun",
+    "instant_from_step",
+    "load_run",
+    "LiveVideo",
+    "VideoRenderer",
+    "render_run",
+    "scenario_evader_models",
+    "VideoSettings",
+    "frame_count",
+    "FrameList",
+    "VideoFile",
+    "open_video",
+]

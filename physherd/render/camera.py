@@ -17,9 +17,16 @@ import numpy as np
 from ..reference import PaperReference
 from ..scenario import Scenario
 
-__all__ = ["Camera", "fit_camera", "wall_lines", "scene_bounds", "herd_box",
-           "nearest_wall_points", "FollowCamera",
-           "SUBPIXEL_BITS"]
+__all__ = [
+    "Camera",
+    "fit_camera",
+    "wall_lines",
+    "scene_bounds",
+    "herd_box",
+    "nearest_wall_points",
+    "FollowCamera",
+    "SUBPIXEL_BITS",
+]
 
 #: Fractional bits of the fixed-point pixel coordinates passed to OpenCV.
 SUBPIXEL_BITS = 4
@@ -66,8 +73,9 @@ class Camera:
         return np.stack([x, y], axis=-1)
 
 
-def fit_camera(lo: np.ndarray, hi: np.ndarray, viewport: tuple[int, int, int, int],
-               margin: float = 0.05) -> Camera:
+def fit_camera(
+    lo: np.ndarray, hi: np.ndarray, viewport: tuple[int, int, int, int], margin: float = 0.05
+) -> Camera:
     """The camera that shows the box ``[lo, hi]`` [m] whole inside ``viewport``.
 
     Parameters
@@ -119,11 +127,16 @@ def scene_bounds(scenario: Scenario, samples: int = 400) -> tuple[np.ndarray, np
     h, r = scenario.herd, scenario.herders
     ref = PaperReference(scenario.reference)
     path = np.array([ref.position(t) for t in np.linspace(0.0, scenario.duration, samples)])
-    pts = np.vstack([
-        np.asarray(r.center) - r.radius, np.asarray(r.center) + r.radius,
-        np.asarray(h.mean) - 3.0 * h.std, np.asarray(h.mean) + 3.0 * h.std,
-        path, *wall_lines(scenario),
-    ])
+    pts = np.vstack(
+        [
+            np.asarray(r.center) - r.radius,
+            np.asarray(r.center) + r.radius,
+            np.asarray(h.mean) - 3.0 * h.std,
+            np.asarray(h.mean) + 3.0 * h.std,
+            path,
+            *wall_lines(scenario),
+        ]
+    )
     return pts.min(axis=0), pts.max(axis=0)
 
 
@@ -136,8 +149,7 @@ def nearest_wall_points(walls: list[np.ndarray], point: np.ndarray) -> np.ndarra
         return np.zeros((0, 2))
     seg = np.concatenate([np.stack([w[:-1], w[1:]], axis=1) for w in walls])
     a, d = seg[:, 0], seg[:, 1] - seg[:, 0]
-    u = np.einsum("ij,ij->i", np.asarray(point) - a, d) / np.maximum(np.einsum("ij,ij->i", d, d),
-                                                                        1e-12)
+    u = np.einsum("ij,ij->i", np.asarray(point) - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-12)
     return np.asarray(a + np.clip(u, 0.0, 1.0)[:, None] * d, dtype=float)
 
 
@@ -177,10 +189,16 @@ class FollowCamera:
         Walls nearer than this to the herd box's centre are framed too [m].
     """
 
-    def __init__(self, viewport: tuple[int, int, int, int], min_span: float = 12.0,
-                 smoothing: float = 0.15, herd_pixels: float = 160.0,
-                 margin: float = 0.08, walls: list[np.ndarray] | None = None,
-                 wall_reach: float = 45.0) -> None:
+    def __init__(
+        self,
+        viewport: tuple[int, int, int, int],
+        min_span: float = 12.0,
+        smoothing: float = 0.15,
+        herd_pixels: float = 160.0,
+        margin: float = 0.08,
+        walls: list[np.ndarray] | None = None,
+        wall_reach: float = 45.0,
+    ) -> None:
         self.viewport = viewport
         self.walls = list(walls or [])
         self.wall_reach = wall_reach
@@ -199,8 +217,9 @@ class FollowCamera:
         largest = min(whole, closest)
         return min(readable, largest), largest
 
-    def _centre_range(self, lo_h: np.ndarray, hi_h: np.ndarray,
-                      scale: float) -> tuple[np.ndarray, np.ndarray]:
+    def _centre_range(
+        self, lo_h: np.ndarray, hi_h: np.ndarray, scale: float
+    ) -> tuple[np.ndarray, np.ndarray]:
         """The view centres [m] that keep the box ``[lo_h, hi_h]`` in view at ``scale``."""
         _, _, w, h = self.viewport
         half = 0.5 * (1.0 - 2.0 * self.margin) * np.array([w, h]) / scale
@@ -210,8 +229,7 @@ class FollowCamera:
         lo_c[bad] = hi_c[bad] = mid[bad]
         return lo_c, hi_c
 
-    def _context(self, lo_h: np.ndarray, hi_h: np.ndarray,
-                 reference: np.ndarray | None) -> np.ndarray:
+    def _context(self, lo_h: np.ndarray, hi_h: np.ndarray, reference: np.ndarray | None) -> np.ndarray:
         """The herd box's corners, x* and the nearest points of the walls within reach."""
         pts = [lo_h[None], hi_h[None]]
         if reference is not None:
@@ -229,8 +247,7 @@ class FollowCamera:
             centre = np.clip(centre, lo_c, hi_c)
         return centre
 
-    def update(self, evaders: np.ndarray, herders: np.ndarray,
-               reference: np.ndarray | None = None) -> Camera:
+    def update(self, evaders: np.ndarray, herders: np.ndarray, reference: np.ndarray | None = None) -> Camera:
         """The camera for the next frame, given the positions it shows.
 
         What must stay in view comes first: the herd box, then x* and the walls

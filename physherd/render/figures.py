@@ -34,10 +34,10 @@ __all__ = ["trajectory_figure", "assignment_figure", "MARKS"]
 
 #: matplotlib ``plot`` keyword arguments of each symbol, shared by all figures.
 MARKS: dict[str, dict[str, Any]] = {
-    "herder": dict(marker="^", ms=8, color=style.rgb01(style.HERDER), mec="k", mew=0.6, ls="none",
-                   zorder=7),
-    "herder_start": dict(marker="^", ms=8, mfc="none", mec=style.rgb01(style.HERDER), mew=1.3,
-                         ls="none", zorder=7),
+    "herder": dict(marker="^", ms=8, color=style.rgb01(style.HERDER), mec="k", mew=0.6, ls="none", zorder=7),
+    "herder_start": dict(
+        marker="^", ms=8, mfc="none", mec=style.rgb01(style.HERDER), mew=1.3, ls="none", zorder=7
+    ),
     "reference": dict(marker="P", ms=11, color="k", mec="w", mew=1.2, ls="none", zorder=9),
     "controlled": dict(marker="s", ms=9, mfc="none", mew=1.8, ls="none", zorder=6),
     "vertex": dict(marker="*", ms=10, mec="k", mew=0.3, ls="none", zorder=6),
@@ -65,14 +65,17 @@ def _save(fig: Any, path: str | Path) -> Path:
 def _title(run: SavedRun) -> str:
     """Two lines: the run, then its metrics (so that it fits a one-panel figure)."""
     s = run.scenario
-    text = (f"{s.herd.count} {s.herd.model} evaders, {s.herders.count} herders, "
-            f"seed {s.seed}, {s.backend} world")
+    text = (
+        f"{s.herd.count} {s.herd.model} evaders, {s.herders.count} herders, seed {s.seed}, {s.backend} world"
+    )
     m = run.metrics
     # metrics.json writes an undefined metric (a run stopped before its window) as null
     if m and all(m.get(k) is not None for k in ("L_mu", "L_sigma", "L_mu_paper", "L_sigma_paper")):
-        text += (f"\nL_mu = {m['L_mu']:.3g} m, L_sigma = {m['L_sigma']:.3g} m$^2$ "
-                 f"({m['L_mu_paper']:.3g}, {m['L_sigma_paper']:.3g} in the paper's units): "
-                 f"{m['success']}")
+        text += (
+            f"\nL_mu = {m['L_mu']:.3g} m, L_sigma = {m['L_sigma']:.3g} m$^2$ "
+            f"({m['L_mu_paper']:.3g}, {m['L_sigma_paper']:.3g} in the paper's units): "
+            f"{m['success']}"
+        )
     if m and m.get("complete") is False:
         text += "\nincomplete run"
     return text
@@ -90,8 +93,12 @@ def _walls(ax: Any, run: SavedRun) -> None:
 
     lines = wall_lines(run.scenario)
     if lines:
-        ax.add_collection(LineCollection(lines, colors=[style.rgb01(style.WALL)], linewidths=2.5,
-                                         capstyle="round", zorder=2), autolim=False)
+        ax.add_collection(
+            LineCollection(
+                lines, colors=[style.rgb01(style.WALL)], linewidths=2.5, capstyle="round", zorder=2
+            ),
+            autolim=False,
+        )
 
 
 def _wall_handle(run: SavedRun) -> list[Any]:
@@ -106,12 +113,24 @@ def _wall_handle(run: SavedRun) -> list[Any]:
 def _evaders(ax: Any, x: np.ndarray, models: np.ndarray, final: bool, s: float = 12) -> None:
     """Evaders in one scatter, in evader order: the models are interleaved, none covers the other."""
     if final:
-        ax.scatter(x[:, 0], x[:, 1], s=s, c=[style.rgb01(style.final_colour(m)) for m in models],
-                   linewidths=0, zorder=4)
+        ax.scatter(
+            x[:, 0],
+            x[:, 1],
+            s=s,
+            c=[style.rgb01(style.final_colour(m)) for m in models],
+            linewidths=0,
+            zorder=4,
+        )
     else:
-        ax.scatter(x[:, 0], x[:, 1], s=s, facecolors="none",
-                   edgecolors=[style.rgb01(style.model_colour(m)) for m in models],
-                   linewidths=0.9, zorder=3)
+        ax.scatter(
+            x[:, 0],
+            x[:, 1],
+            s=s,
+            facecolors="none",
+            edgecolors=[style.rgb01(style.model_colour(m)) for m in models],
+            linewidths=0.9,
+            zorder=3,
+        )
 
 
 def _assignment_marks(ax: Any, inst: Instant) -> None:
@@ -150,8 +169,7 @@ def _model_handles(models: np.ndarray, final: bool) -> list[Any]:
     return out
 
 
-def _assignment_handles(controlled: bool = True, vertex: bool = True,
-                        centre: bool = False) -> list[Any]:
+def _assignment_handles(controlled: bool = True, vertex: bool = True, centre: bool = False) -> list[Any]:
     grey = (0.45, 0.45, 0.45)
     out = []
     if controlled:
@@ -174,10 +192,10 @@ def _panel(ax: Any, run: SavedRun, k0: int, k1: int, show_assignment: bool, titl
     ref = np.asarray(a["reference"][idx], dtype=float)
     models = run.evader_models
     trail_col = [style.rgb01(style.model_colour(m)) + (0.3,) for m in models]
-    ax.add_collection(LineCollection(list(np.swapaxes(ev, 0, 1)), colors=trail_col,
-                                     linewidths=0.6))
-    ax.add_collection(LineCollection(list(np.swapaxes(he, 0, 1)),
-                                     colors=[style.rgb01(style.HERDER)], linewidths=1.2))
+    ax.add_collection(LineCollection(list(np.swapaxes(ev, 0, 1)), colors=trail_col, linewidths=0.6))
+    ax.add_collection(
+        LineCollection(list(np.swapaxes(he, 0, 1)), colors=[style.rgb01(style.HERDER)], linewidths=1.2)
+    )
     _evaders(ax, ev[0], models, final=False, s=14)
     _evaders(ax, ev[-1], models, final=True, s=9)
     ax.plot(he[0, :, 0], he[0, :, 1], **MARKS["herder_start"])
@@ -209,8 +227,7 @@ def _final_zoom(ax: Any, zoom: Any, run: SavedRun, k: int) -> None:
     _metre_axes(zoom)
     zoom.locator_params(nbins=5)
     zoom.set_title(f"final herd (grey box), t = {inst.t:g} s", fontsize=10)
-    ax.indicate_inset((c[0] - half, c[1] - half, 2 * half, 2 * half), edgecolor="0.45",
-                      alpha=0.9, zorder=8)
+    ax.indicate_inset((c[0] - half, c[1] - half, 2 * half, 2 * half), edgecolor="0.45", alpha=0.9, zorder=8)
 
 
 def trajectory_figure(run: SavedRun, path: str | Path) -> Path:
@@ -245,12 +262,20 @@ def trajectory_figure(run: SavedRun, path: str | Path) -> Path:
     from matplotlib.lines import Line2D
 
     handles = _model_handles(run.evader_models, final=True) + [
-        _proxy("herder_start", "herders: initial"), _proxy("herder", "herders: final"),
+        _proxy("herder_start", "herders: initial"),
+        _proxy("herder", "herders: final"),
         Line2D([], [], ls="--", color="k", label="reference x* path"),
         _proxy("reference", "x* at the panel's end"),
-        *_assignment_handles(), *_wall_handle(run)]
-    fig.legend(handles=handles, loc="outside lower center", ncol=7 if split else 5,
-               fontsize=7.5, frameon=False)
+        *_assignment_handles(),
+        *_wall_handle(run),
+    ]
+    fig.legend(
+        handles=handles,
+        loc="outside lower center",
+        ncol=7 if split else 5,
+        fontsize=7.5,
+        frameon=False,
+    )
     fig.suptitle(_title(run), fontsize=9)
     return _save(fig, path)
 
@@ -281,8 +306,7 @@ def _assignment_panels(axes: Any, run: SavedRun, inst: Instant) -> None:
         members = inst.hull[inst.labels == label]
         # the centre under its members: a cluster of one vertex stays visible
         axes[2].plot(c[0], c[1], color=col, **MARKS["centre"])
-        axes[2].scatter(x[members, 0], x[members, 1], s=26, c=[col], edgecolors="k",
-                        linewidths=0.4, zorder=5)
+        axes[2].scatter(x[members, 0], x[members, 1], s=26, c=[col], edgecolors="k", linewidths=0.4, zorder=5)
     _assignment_marks(axes[3], inst)
 
 
@@ -290,18 +314,23 @@ def _assignment_legend(fig: Any, run: SavedRun) -> None:
     from matplotlib.lines import Line2D
 
     c0 = style.rgb01(style.cluster_colour(0))
-    handles = [_dot(f"{style.model_label(m)} evader", style.rgb01(style.final_colour(m)))
-               for m in sorted(set(run.evader_models.tolist()))]
-    handles += [_dot("evader (b-d)", (0.72, 0.72, 0.72)), _proxy("herder", "herder"),
-                _proxy("reference", "reference x*"),
-                _dot("hull vertex (Eq. 11)", "k"),
-                Line2D([], [], color=style.rgb01(style.HULL), lw=1.2, label="convex hull"),
-                _dot("vertex of a cluster (one colour each)", c0),
-                _proxy("centre", "KMeans centre (Eq. 12)", color=c0),
-                _proxy("controlled", "controlled evader (Eq. 13)", mec=c0),
-                _proxy("vertex", "other hull vertex", mfc=c0), *_wall_handle(run)]
-    fig.legend(handles=handles, loc="outside lower center", ncol=4, fontsize=7.5,
-               frameon=False)
+    handles = [
+        _dot(f"{style.model_label(m)} evader", style.rgb01(style.final_colour(m)))
+        for m in sorted(set(run.evader_models.tolist()))
+    ]
+    handles += [
+        _dot("evader (b-d)", (0.72, 0.72, 0.72)),
+        _proxy("herder", "herder"),
+        _proxy("reference", "reference x*"),
+        _dot("hull vertex (Eq. 11)", "k"),
+        Line2D([], [], color=style.rgb01(style.HULL), lw=1.2, label="convex hull"),
+        _dot("vertex of a cluster (one colour each)", c0),
+        _proxy("centre", "KMeans centre (Eq. 12)", color=c0),
+        _proxy("controlled", "controlled evader (Eq. 13)", mec=c0),
+        _proxy("vertex", "other hull vertex", mfc=c0),
+        *_wall_handle(run),
+    ]
+    fig.legend(handles=handles, loc="outside lower center", ncol=4, fontsize=7.5, frameon=False)
 
 
 def assignment_figure(run: SavedRun, path: str | Path, time: float = 0.0) -> float:
@@ -336,8 +365,12 @@ def assignment_figure(run: SavedRun, path: str | Path, time: float = 0.0) -> flo
     note = f", {outside} herder{'s' * (outside != 1)} outside" if outside else ""
     fig = _figure(9.0, 9.6)
     axes = fig.subplots(2, 2).ravel()
-    titles = ("(a) configuration", f"(b) convex hull{note}", f"(c) clusters{note}",
-              f"(d) assignment{note}")
+    titles = (
+        "(a) configuration",
+        f"(b) convex hull{note}",
+        f"(c) clusters{note}",
+        f"(d) assignment{note}",
+    )
     for k, (ax, title) in enumerate(zip(axes, titles, strict=True)):
         c, half = whole if k == 0 else herd
         ax.set_title(title, fontsize=10)
@@ -350,7 +383,10 @@ def assignment_figure(run: SavedRun, path: str | Path, time: float = 0.0) -> flo
         _metre_axes(ax)
     _assignment_panels(axes, run, inst)
     _assignment_legend(fig, run)
-    fig.suptitle(f"{_title(run)}\ndynamic assignment at t = {inst.t:g} s: |C| = {len(inst.hull)} "
-                 f"hull vertices, p = {len(inst.controlled)} controlled evaders", fontsize=9)
+    fig.suptitle(
+        f"{_title(run)}\ndynamic assignment at t = {inst.t:g} s: |C| = {len(inst.hull)} "
+        f"hull vertices, p = {len(inst.controlled)} controlled evaders",
+        fontsize=9,
+    )
     _save(fig, path)
     return inst.t

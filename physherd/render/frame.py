@@ -85,8 +85,8 @@ def describe_run(scenario: Scenario) -> tuple[str, str, str]:
     phys = d.get("physics", {})
     if world == "physics":
         extras = (["arena"] if phys.get("arena") else []) + (
-            [f"{len(phys['walls'])} wall{'s' * (len(phys['walls']) != 1)}"]
-            if phys.get("walls") else [])
+            [f"{len(phys['walls'])} wall{'s' * (len(phys['walls']) != 1)}"] if phys.get("walls") else []
+        )
         world += f" ({', '.join(extras)})" if extras else ""
     return controller, robot, world
 
@@ -114,8 +114,7 @@ class FrameDrawer:
         How many herders and evaders the last frame drew as edge markers.
     """
 
-    def __init__(self, scenario: Scenario, evader_models: np.ndarray,
-                 settings: VideoSettings) -> None:
+    def __init__(self, scenario: Scenario, evader_models: np.ndarray, settings: VideoSettings) -> None:
         self.scenario = scenario
         self.settings = settings
         self.models = np.asarray(evader_models, dtype=np.intp)
@@ -136,8 +135,11 @@ class FrameDrawer:
         self.size_herder = phys.herder_radius if phys is not None else 0.0
         self.size_wall = phys.wall_thickness if phys is not None else 0.0
         self.camera = fit_camera(*scene_bounds(scenario), self.viewport)
-        self._follow = (FollowCamera(self.viewport, herd_pixels=160.0 * ui, walls=self.walls)
-                        if settings.camera == "follow" else None)
+        self._follow = (
+            FollowCamera(self.viewport, herd_pixels=160.0 * ui, walls=self.walls)
+            if settings.camera == "follow"
+            else None
+        )
         self.off_view = {"herders": 0, "evaders": 0}
         self._background_for: Camera | None = None
         self._blank = np.empty((h, w, 3), np.uint8)
@@ -165,22 +167,39 @@ class FrameDrawer:
         bar = length * cam.scale
         ax, ay = x0 + 20 * self.ui, y0 + vh - 22 * self.ui
         tick = 5 * self.ui
-        pts = [((ax, ay - tick), (ax, ay + tick)), ((ax, ay), (ax + bar, ay)),
-               ((ax + bar, ay - tick), (ax + bar, ay + tick))]
+        pts = [
+            ((ax, ay - tick), (ax, ay + tick)),
+            ((ax, ay), (ax + bar, ay)),
+            ((ax + bar, ay - tick), (ax + bar, ay + tick)),
+        ]
         for a, b in pts:
-            cv2.line(img, self._fx(a), self._fx(b), _c(style.TEXT), max(1, self.thick + 1), _AA,
-                     _SHIFT)
+            cv2.line(img, self._fx(a), self._fx(b), _c(style.TEXT), max(1, self.thick + 1), _AA, _SHIFT)
         label = f"{length:g} m"
-        cv2.putText(img, label, (int(ax + bar + 8 * self.ui), int(ay + 5 * self.ui)), _FONT,
-                    max(self.font, 0.45), _c(style.TEXT), self.thick, _AA)
+        cv2.putText(
+            img,
+            label,
+            (int(ax + bar + 8 * self.ui), int(ay + 5 * self.ui)),
+            _FONT,
+            max(self.font, 0.45),
+            _c(style.TEXT),
+            self.thick,
+            _AA,
+        )
 
     def _draw_walls(self, img: np.ndarray, cam: Camera) -> None:
         """The walls and the arena, as thick as they are (at least 3 pixels)."""
         if not self.walls:
             return
         width = max(3, int(round(2.0 * self.size_wall * cam.scale)))
-        cv2.polylines(img, [cam.to_fixed(line) for line in self.walls], False,
-                      _c(style.WALL), width, _AA, _SHIFT)
+        cv2.polylines(
+            img,
+            [cam.to_fixed(line) for line in self.walls],
+            False,
+            _c(style.WALL),
+            width,
+            _AA,
+            _SHIFT,
+        )
 
     @staticmethod
     def _fx(p: _Point) -> tuple[int, int]:
@@ -193,13 +212,16 @@ class FrameDrawer:
         s = self.scenario
         x = int(12 * self.tu)
         y = 28 * self.tu
-        cv2.putText(img, "physherd", (x, int(y)), _FONT, 0.7 * self.tu, _c(style.TEXT),
-                    self.thick + 1, _AA)
+        cv2.putText(img, "physherd", (x, int(y)), _FONT, 0.7 * self.tu, _c(style.TEXT), self.thick + 1, _AA)
         y += self.line * 1.2
         controller, robot, world = describe_run(s)
-        for text in (f"{s.herd.model} herd, m = {s.herd.count}, n = {s.herders.count}",
-                     f"controller: {controller}", f"herders: {robot} robots",
-                     f"world: {world}", f"seed {s.seed}, T = {1000 * s.dt:g} ms"):
+        for text in (
+            f"{s.herd.model} herd, m = {s.herd.count}, n = {s.herders.count}",
+            f"controller: {controller}",
+            f"herders: {robot} robots",
+            f"world: {world}",
+            f"seed {s.seed}, T = {1000 * s.dt:g} ms",
+        ):
             self._text(img, text, x, y)
             y += self.line
         self._dynamic_y = y + 0.4 * self.line
@@ -225,15 +247,17 @@ class FrameDrawer:
             self._evader(img, p, first)
             self._hull_vertex(img, p, c0)
 
-        rows: list[tuple[_Draw, str]] = [(evader(m), f"{style.model_label(m)} evader")
-                                         for m in present]
+        rows: list[tuple[_Draw, str]] = [(evader(m), f"{style.model_label(m)} evader") for m in present]
         rows += [
-            (controlled, "controlled evader"), (vertex, "other hull vertex"),
+            (controlled, "controlled evader"),
+            (vertex, "other hull vertex"),
             (lambda img, p: self._centre(img, p, c0), "KMeans centre"),
             (lambda img, p: self._dash(img, p, style.HULL, 1.5), "convex hull"),
             (lambda img, p: self._herder(img, p, np.array([1.0, 0.0])), "herder (heading)"),
-            (lambda img, p: self._edge_arrow(img, p, np.array([1.0, 0.0]), style.HERDER),
-             "off view: herder, dist. to x_c"),
+            (
+                lambda img, p: self._edge_arrow(img, p, np.array([1.0, 0.0]), style.HERDER),
+                "off view: herder, dist. to x_c",
+            ),
             (self._reference, "reference x* and path"),
         ]
         if self.walls:
@@ -251,8 +275,15 @@ class FrameDrawer:
 
     def _dash(self, img: np.ndarray, p: _Point, colour: _Colour, width: float) -> None:
         """A short horizontal line centred on ``p``."""
-        cv2.line(img, self._fx((p[0] - 10 * self.tu, p[1])), self._fx((p[0] + 10 * self.tu, p[1])),
-                 _c(colour), max(1, int(round(width * self.tu))), _AA, _SHIFT)
+        cv2.line(
+            img,
+            self._fx((p[0] - 10 * self.tu, p[1])),
+            self._fx((p[0] + 10 * self.tu, p[1])),
+            _c(colour),
+            max(1, int(round(width * self.tu))),
+            _AA,
+            _SHIFT,
+        )
 
     def _text(self, img: np.ndarray, text: str, x: float, y: float) -> None:
         """One line of panel text, shrunk if needed to fit the panel's width."""
@@ -267,40 +298,78 @@ class FrameDrawer:
     def _evader(self, img: np.ndarray, p: _Point, colour: _Colour) -> None:
         cv2.circle(img, self._fx(p), int(round(self.r_evader * _ONE)), _c(colour), -1, _AA, _SHIFT)
 
-    def _controlled(self, img: np.ndarray, p: _Point, colour: _Colour,
-                    grow: float = 0.0) -> None:
+    def _controlled(self, img: np.ndarray, p: _Point, colour: _Colour, grow: float = 0.0) -> None:
         a = self.r_evader + grow + 3.0 * self.ui
-        cv2.rectangle(img, self._fx((p[0] - a, p[1] - a)), self._fx((p[0] + a, p[1] + a)),
-                      _c(colour), max(1, int(round(2 * self.ui))), _AA, _SHIFT)
+        cv2.rectangle(
+            img,
+            self._fx((p[0] - a, p[1] - a)),
+            self._fx((p[0] + a, p[1] + a)),
+            _c(colour),
+            max(1, int(round(2 * self.ui))),
+            _AA,
+            _SHIFT,
+        )
 
-    def _hull_vertex(self, img: np.ndarray, p: _Point, colour: _Colour,
-                     grow: float = 0.0) -> None:
-        cv2.circle(img, self._fx(p), int(round((self.r_evader + grow + 2.0 * self.ui) * _ONE)),
-                   _c(colour), max(1, int(round(1.5 * self.ui))), _AA, _SHIFT)
+    def _hull_vertex(self, img: np.ndarray, p: _Point, colour: _Colour, grow: float = 0.0) -> None:
+        cv2.circle(
+            img,
+            self._fx(p),
+            int(round((self.r_evader + grow + 2.0 * self.ui) * _ONE)),
+            _c(colour),
+            max(1, int(round(1.5 * self.ui))),
+            _AA,
+            _SHIFT,
+        )
 
     def _centre(self, img: np.ndarray, p: _Point, colour: _Colour) -> None:
         a = 5.0 * self.ui
         t = max(1, int(round(2 * self.ui)))
-        cv2.line(img, self._fx((p[0] - a, p[1] - a)), self._fx((p[0] + a, p[1] + a)), _c(colour),
-                 t, _AA, _SHIFT)
-        cv2.line(img, self._fx((p[0] - a, p[1] + a)), self._fx((p[0] + a, p[1] - a)), _c(colour),
-                 t, _AA, _SHIFT)
+        cv2.line(
+            img,
+            self._fx((p[0] - a, p[1] - a)),
+            self._fx((p[0] + a, p[1] + a)),
+            _c(colour),
+            t,
+            _AA,
+            _SHIFT,
+        )
+        cv2.line(
+            img,
+            self._fx((p[0] - a, p[1] + a)),
+            self._fx((p[0] + a, p[1] - a)),
+            _c(colour),
+            t,
+            _AA,
+            _SHIFT,
+        )
 
-    def _herder(self, img: np.ndarray, p: _Point, heading: np.ndarray | None,
-                radius: float | None = None) -> None:
+    def _herder(
+        self, img: np.ndarray, p: _Point, heading: np.ndarray | None, radius: float | None = None
+    ) -> None:
         r = self.r_herder if radius is None else radius
         if heading is not None and np.all(np.isfinite(heading)):
             # heading in pixels: y flips
             d = np.array([heading[0], -heading[1]])
             n = np.array([-d[1], d[0]])
             c = np.asarray(p, dtype=float)
-            tri = np.array([c + d * (r + 7.0 * self.ui), c + d * (0.35 * r) + n * 0.8 * r,
-                            c + d * (0.35 * r) - n * 0.8 * r])
-            cv2.fillConvexPoly(img, np.rint(tri * _ONE).astype(np.int32), _c(style.HERDER_EDGE),
-                               _AA, _SHIFT)
+            tri = np.array(
+                [
+                    c + d * (r + 7.0 * self.ui),
+                    c + d * (0.35 * r) + n * 0.8 * r,
+                    c + d * (0.35 * r) - n * 0.8 * r,
+                ]
+            )
+            cv2.fillConvexPoly(img, np.rint(tri * _ONE).astype(np.int32), _c(style.HERDER_EDGE), _AA, _SHIFT)
         cv2.circle(img, self._fx(p), int(round(r * _ONE)), _c(style.HERDER), -1, _AA, _SHIFT)
-        cv2.circle(img, self._fx(p), int(round(r * _ONE)), _c(style.HERDER_EDGE),
-                   max(1, int(round(1.5 * self.ui))), _AA, _SHIFT)
+        cv2.circle(
+            img,
+            self._fx(p),
+            int(round(r * _ONE)),
+            _c(style.HERDER_EDGE),
+            max(1, int(round(1.5 * self.ui))),
+            _AA,
+            _SHIFT,
+        )
 
     def _reference(self, img: np.ndarray, p: _Point) -> None:
         a = 9.0 * self.ui
@@ -310,8 +379,7 @@ class FrameDrawer:
         cv2.line(img, self._fx((p[0] - a, p[1])), self._fx((p[0] + a, p[1])), col, t, _AA, _SHIFT)
         cv2.line(img, self._fx((p[0], p[1] - a)), self._fx((p[0], p[1] + a)), col, t, _AA, _SHIFT)
 
-    def _edge_arrow(self, img: np.ndarray, p: _Point, direction: np.ndarray,
-                    colour: _Colour) -> None:
+    def _edge_arrow(self, img: np.ndarray, p: _Point, direction: np.ndarray, colour: _Colour) -> None:
         """A triangle at ``p`` pointing along ``direction`` (pixels, y down): something off view."""
         d = np.asarray(direction, dtype=float)
         d = d / max(float(np.linalg.norm(d)), 1e-12)
@@ -320,8 +388,9 @@ class FrameDrawer:
         a = 8.0 * self.ui
         tri = np.array([c + d * a, c - d * a + n * 0.8 * a, c - d * a - n * 0.8 * a])
         cv2.fillConvexPoly(img, np.rint(tri * _ONE).astype(np.int32), _c(colour), _AA, _SHIFT)
-        cv2.polylines(img, [np.rint(tri * _ONE).astype(np.int32)], True, _c(style.HERDER_EDGE),
-                      1, _AA, _SHIFT)
+        cv2.polylines(
+            img, [np.rint(tri * _ONE).astype(np.int32)], True, _c(style.HERDER_EDGE), 1, _AA, _SHIFT
+        )
 
     # ---------------------------------------------------------------- one frame
     def draw(self, inst: Instant, history: History) -> np.ndarray:
@@ -357,26 +426,53 @@ class FrameDrawer:
         """The reference's path so far and the trails of the evaders and herders."""
         path = history.reference_path()
         if len(path) > 1:
-            cv2.polylines(img, [cam.to_fixed(path)], False, _c(style.REFERENCE),
-                          max(1, int(round(1.5 * self.ui))), _AA, _SHIFT)
+            cv2.polylines(
+                img,
+                [cam.to_fixed(path)],
+                False,
+                _c(style.REFERENCE),
+                max(1, int(round(1.5 * self.ui))),
+                _AA,
+                _SHIFT,
+            )
         ev_trail, he_trail = history.trails()
         if ev_trail.shape[1] > 1:
-            cv2.polylines(img, list(cam.to_fixed(ev_trail)), False, _c(style.TRAIL_EVADER), 1,
-                          _AA, _SHIFT)
-            cv2.polylines(img, list(cam.to_fixed(he_trail)), False, _c(style.TRAIL_HERDER),
-                          max(1, int(round(2 * self.ui))), _AA, _SHIFT)
+            cv2.polylines(img, list(cam.to_fixed(ev_trail)), False, _c(style.TRAIL_EVADER), 1, _AA, _SHIFT)
+            cv2.polylines(
+                img,
+                list(cam.to_fixed(he_trail)),
+                False,
+                _c(style.TRAIL_HERDER),
+                max(1, int(round(2 * self.ui))),
+                _AA,
+                _SHIFT,
+            )
 
     def _draw_assignment(self, img: np.ndarray, cam: Camera, inst: Instant) -> None:
         """The convex hull (Eq. 11) and each vertex's link to its KMeans centre (Eq. 12)."""
         if len(inst.hull) > 1:
-            cv2.polylines(img, [cam.to_fixed(inst.evaders[inst.hull])], True, _c(style.HULL),
-                          max(1, int(round(1.5 * self.ui))), _AA, _SHIFT)
+            cv2.polylines(
+                img,
+                [cam.to_fixed(inst.evaders[inst.hull])],
+                True,
+                _c(style.HULL),
+                max(1, int(round(1.5 * self.ui))),
+                _AA,
+                _SHIFT,
+            )
         ev = cam.to_pixel(inst.evaders)
         centres = cam.to_pixel(inst.centres)
         for j, label in zip(inst.hull.tolist(), inst.labels.tolist(), strict=True):
             if label < len(centres):
-                cv2.line(img, self._fx(centres[label]), self._fx(ev[j]),
-                         _c(style.cluster_colour(label)), 1, _AA, _SHIFT)
+                cv2.line(
+                    img,
+                    self._fx(centres[label]),
+                    self._fx(ev[j]),
+                    _c(style.cluster_colour(label)),
+                    1,
+                    _AA,
+                    _SHIFT,
+                )
 
     def _evader_radius(self, cam: Camera) -> float:
         """Evader disc radius [pixels]: its true size when that is larger than the symbol."""
@@ -393,8 +489,15 @@ class FrameDrawer:
         fixed = np.rint(px * _ONE).astype(np.int64).tolist()
         for (x, y), model, off in zip(fixed, self.models.tolist(), out.tolist(), strict=True):
             if off:
-                cv2.circle(img, (x, y), ring, colours[model], max(1, int(round(1.5 * self.ui))),
-                           _AA, _SHIFT)
+                cv2.circle(
+                    img,
+                    (x, y),
+                    ring,
+                    colours[model],
+                    max(1, int(round(1.5 * self.ui))),
+                    _AA,
+                    _SHIFT,
+                )
             else:
                 cv2.circle(img, (x, y), rad, colours[model], -1, _AA, _SHIFT)
 
@@ -416,13 +519,17 @@ class FrameDrawer:
         p, out = clamp_to_box(ref, box)
         if out[0]:
             centroid = inst.evaders.mean(axis=0)
-            self._off_view_marker(img, p[0], ref[0] - p[0], style.REFERENCE,
-                                  f"x* {np.linalg.norm(inst.reference - centroid):.0f} m")
+            self._off_view_marker(
+                img,
+                p[0],
+                ref[0] - p[0],
+                style.REFERENCE,
+                f"x* {np.linalg.norm(inst.reference - centroid):.0f} m",
+            )
         else:
             self._reference(img, p[0])
 
-    def _draw_herders(self, img: np.ndarray, cam: Camera, inst: Instant,
-                      heading: np.ndarray | None) -> None:
+    def _draw_herders(self, img: np.ndarray, cam: Camera, inst: Instant, heading: np.ndarray | None) -> None:
         """Herders on top; those off view (or cut by the edge) as arrows with their distance."""
         r = max(self.r_herder, self.size_herder * cam.scale)
         px = cam.to_pixel(inst.herders)
@@ -436,8 +543,9 @@ class FrameDrawer:
             else:
                 self._herder(img, p[i], None if heading is None else heading[i], r)
 
-    def _off_view_marker(self, img: np.ndarray, p: np.ndarray, direction: np.ndarray,
-                         colour: _Colour, label: str) -> None:
+    def _off_view_marker(
+        self, img: np.ndarray, p: np.ndarray, direction: np.ndarray, colour: _Colour, label: str
+    ) -> None:
         """An edge arrow towards something off view, labelled on the inside of the view."""
         self._edge_arrow(img, p, direction, colour)
         d = direction / max(float(np.linalg.norm(direction)), 1e-12)
@@ -458,8 +566,7 @@ class FrameDrawer:
         else:
             lmu = "L_mu so far: -"
             lmu2 = f"  (its window starts at t = {s['window_start']:g} s)"
-        far = (f"far from x_c now: {s['escaped']} of {len(inst.evaders)} "
-               f"(> {s['escape_radius']:g} m)")
+        far = f"far from x_c now: {s['escaped']} of {len(inst.evaders)} (> {s['escape_radius']:g} m)"
         off = self.off_view
         chi = f"chi = {s['chi']:.2f} (within {s['goal_radius']:g} m of x*)"
         lines = [f"t = {inst.t:7.1f} s", lmu, lmu2, f"|x_c - x*| = {s['error']:.3g} m", far, chi]

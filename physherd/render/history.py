@@ -44,8 +44,14 @@ class History:
         Unit heading of each herder (NaN before it first moves).
     """
 
-    def __init__(self, scenario: Scenario, trail: float, path_step: float = 0.2,
-                 trail_step: float = 0.2, heading_window: float = 0.5) -> None:
+    def __init__(
+        self,
+        scenario: Scenario,
+        trail: float,
+        path_step: float = 0.2,
+        trail_step: float = 0.2,
+        heading_window: float = 0.5,
+    ) -> None:
         self.trail = trail
         self.path_step = path_step
         self.trail_step = trail_step
@@ -105,7 +111,7 @@ class History:
         if pts[-1] is not self._latest:
             pts.append(self._latest)
         p = np.stack(pts, axis=1)
-        return p[:self._n_evaders], p[self._n_evaders:]
+        return p[: self._n_evaders], p[self._n_evaders :]
 
     def reference_path(self) -> np.ndarray:
         """The reference's path so far, shape (P, 2) [m]."""
@@ -123,7 +129,13 @@ class History:
             ``chi`` now (the fraction within ``goal_radius`` [m] of x*).
         """
         r = self.metrics.result()
-        return {"L_mu": r["L_mu"], "L_mu_paper": r["L_mu_paper"], "error": self.error,
-                "escaped": r["escaped"], "escape_radius": r["escape_radius"],
-                "window_start": self.metrics.window[0], "chi": r["chi_final"],
-                "goal_radius": r["goal_radius"]}
+        return {
+            "L_mu": r["L_mu"],
+            "L_mu_paper": r["L_mu_paper"],
+            "error": self.error,
+            "escaped": r["escaped"],
+            "escape_radius": r["escape_radius"],
+            "window_start": self.metrics.window[0],
+            "chi": r["chi_final"],
+            "goal_radius": r["goal_radius"],
+        }

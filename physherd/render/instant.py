@@ -15,9 +15,9 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ConfigError
 from controllers.assignment import Assignment
 
+from ..errors import ConfigError
 from ..observation import Command, Observation
 from ..scenario import Scenario
 
@@ -75,8 +75,12 @@ def instant_from_step(obs: Observation, cmd: Command, dtype: Any = np.float64) -
     """
     a = cmd.assignment
     if a is None:  # a controller without a dynamic assignment
-        a = Assignment(hull=np.zeros(0, dtype=np.intp), labels=np.zeros(0, dtype=np.intp),
-                       centres=np.zeros((0, 2)), controlled=np.zeros(0, dtype=np.intp))
+        a = Assignment(
+            hull=np.zeros(0, dtype=np.intp),
+            labels=np.zeros(0, dtype=np.intp),
+            centres=np.zeros((0, 2)),
+            controlled=np.zeros(0, dtype=np.intp),
+        )
     return Instant(
         t=float(obs.t),
         evaders=np.asarray(obs.evaders, dtype=dtype).astype(np.float64),
@@ -86,8 +90,11 @@ def instant_from_step(obs: Observation, cmd: Command, dtype: Any = np.float64) -
         labels=np.asarray(a.labels, dtype=np.int32).astype(np.intp),
         centres=np.asarray(a.centres, dtype=np.float64).copy(),
         controlled=np.asarray(a.controlled, dtype=np.int32).astype(np.intp),
-        heading=(None if obs.herder_heading is None
-                 else np.asarray(obs.herder_heading, dtype=dtype).astype(np.float64)),
+        heading=(
+            None
+            if obs.herder_heading is None
+            else np.asarray(obs.herder_heading, dtype=dtype).astype(np.float64)
+        ),
     )
 
 
@@ -115,12 +122,19 @@ class SavedRun:
         False if the run stopped early.
     """
 
-    def __init__(self, arrays: dict[str, np.ndarray],
-                 metrics: dict[str, Any] | None = None, scenario: Scenario | None = None) -> None:
+    def __init__(
+        self,
+        arrays: dict[str, np.ndarray],
+        metrics: dict[str, Any] | None = None,
+        scenario: Scenario | None = None,
+    ) -> None:
         self.arrays = arrays
         self.metrics = metrics
-        self.scenario = scenario if scenario is not None else Scenario.from_dict(
-            json.loads(str(arrays["scenario"])), source="trajectory.npz")
+        self.scenario = (
+            scenario
+            if scenario is not None
+            else Scenario.from_dict(json.loads(str(arrays["scenario"])), source="trajectory.npz")
+        )
         self.t = np.asarray(arrays["t"], dtype=np.float64)
         self.evader_models = np.asarray(arrays["evader_models"], dtype=np.intp)
         self.complete = bool(arrays["complete"]) if "complete" in arrays else True
@@ -144,8 +158,7 @@ class SavedRun:
             labels=np.asarray(a["hull_labels"][lo:hi]).astype(np.intp),
             centres=centres[np.isfinite(centres[:, 0])],
             controlled=controlled[controlled >= 0].astype(np.intp),
-            heading=(np.asarray(a["herder_heading"][k], dtype=np.float64)
-                     if "herder_heading" in a else None),
+            heading=(np.asarray(a["herder_heading"][k], dtype=np.float64) if "herder_heading" in a else None),
         )
 
     def nearest(self, t: float) -> int:
@@ -186,8 +199,10 @@ def load_run(folder: str | Path) -> SavedRun:
 
     path = Path(folder) / "trajectory.npz"
     if not path.is_file():
-        raise ConfigError(f"{path} not found: render needs a run saved by "
-                          "'physherd run --out DIR' (without --no-trajectory)")
+        raise ConfigError(
+            f"{path} not found: render needs a run saved by "
+            "'physherd run --out DIR' (without --no-trajectory)"
+        )
     arrays, scenario = read_trajectory(path)
     metrics_path = Path(folder) / "metrics.json"
     metrics = None
@@ -196,6 +211,8 @@ def load_run(folder: str | Path) -> SavedRun:
         if not isinstance(metrics, dict):
             raise ConfigError(f"{metrics_path}: expected a JSON object, got {type(metrics).__name__}")
         if not _same_scenario(metrics.get("scenario"), scenario):
-            raise ConfigError(f"{metrics_path} and {path} are not from the same run "
-                              "(their scenarios differ); rerun or remove metrics.json")
+            raise ConfigError(
+                f"{metrics_path} and {path} are not from the same run "
+                "(their scenarios differ); rerun or remove metrics.json"
+            )
     return SavedRun(arrays, metrics, scenario)

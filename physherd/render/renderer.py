@@ -26,8 +26,14 @@ from .instant import Instant, SavedRun, instant_from_step
 from .settings import TIME_SLACK, VideoSettings, frame_count
 from .video import FrameSink, open_video
 
-__all__ = ["VideoRenderer", "LiveVideo", "render_run", "render_stills", "scenario_evader_models",
-           "StillFrames"]
+__all__ = [
+    "VideoRenderer",
+    "LiveVideo",
+    "render_run",
+    "render_stills",
+    "scenario_evader_models",
+    "StillFrames",
+]
 
 
 class VideoRenderer:
@@ -52,8 +58,13 @@ class VideoRenderer:
         Trails and metrics of the instants fed so far.
     """
 
-    def __init__(self, scenario: Scenario, evader_models: np.ndarray,
-                 settings: VideoSettings, sink: FrameSink) -> None:
+    def __init__(
+        self,
+        scenario: Scenario,
+        evader_models: np.ndarray,
+        settings: VideoSettings,
+        sink: FrameSink,
+    ) -> None:
         self.settings = settings
         self.sink = sink
         self.drawer = FrameDrawer(scenario, evader_models, settings)
@@ -146,8 +157,9 @@ class StillFrames:
         """Nothing to finish."""
 
 
-def render_stills(run: SavedRun, settings: VideoSettings,
-                  fractions: list[float]) -> list[tuple[float, np.ndarray]]:
+def render_stills(
+    run: SavedRun, settings: VideoSettings, fractions: list[float]
+) -> list[tuple[float, np.ndarray]]:
     """The video frames at fractions of a saved run's duration, as the video shows them.
 
     Every frame is drawn in order (the follow camera and the trails depend on
@@ -198,9 +210,15 @@ class LiveVideo:
         Why there is no video, if there is none.
     """
 
-    def __init__(self, scenario: Scenario, path: str | Path | None, settings: VideoSettings,
-                 record_every: int = 1, float32: bool = False,
-                 sink: FrameSink | None = None) -> None:
+    def __init__(
+        self,
+        scenario: Scenario,
+        path: str | Path | None,
+        settings: VideoSettings,
+        record_every: int = 1,
+        float32: bool = False,
+        sink: FrameSink | None = None,
+    ) -> None:
         self.steps = scenario.steps
         self.record_every = max(1, int(record_every))
         self.dtype: Any = np.float32 if float32 else np.float64
@@ -211,8 +229,7 @@ class LiveVideo:
             out = open_video(path, settings) if path is not None else sink
             if out is None:
                 raise ConfigError("LiveVideo needs a path or a sink")
-            self.renderer = VideoRenderer(scenario, scenario_evader_models(scenario),
-                                          settings, out)
+            self.renderer = VideoRenderer(scenario, scenario_evader_models(scenario), settings, out)
         except ConfigError as exc:
             self.error = str(exc)
 

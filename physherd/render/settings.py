@@ -15,8 +15,20 @@ from pathlib import Path
 
 from ..errors import ConfigError
 
-__all__ = ["VideoSettings", "CAMERAS", "CODECS", "VIDEO_SUFFIXES", "parse_size", "frame_count",
-           "check_frames", "check_video_path", "TIME_SLACK", "MAX_SIZE", "MAX_FPS", "MAX_FRAMES"]
+__all__ = [
+    "VideoSettings",
+    "CAMERAS",
+    "CODECS",
+    "VIDEO_SUFFIXES",
+    "parse_size",
+    "frame_count",
+    "check_frames",
+    "check_video_path",
+    "TIME_SLACK",
+    "MAX_SIZE",
+    "MAX_FPS",
+    "MAX_FRAMES",
+]
 
 CAMERAS = ("fit", "follow")
 CODECS = ("h264", "mp4v")
@@ -45,7 +57,7 @@ MAX_FPS = 1000.0
 MAX_FRAMES = 1_000_000
 
 
-def check_frames(duration: float, settings: "VideoSettings") -> int:
+def check_frames(duration: float, settings: VideoSettings) -> int:
     """The frame count of a video of a run ending at ``duration`` [s], if at most MAX_FRAMES.
 
     Raises
@@ -56,9 +68,11 @@ def check_frames(duration: float, settings: "VideoSettings") -> int:
     """
     estimate = (duration + TIME_SLACK) * settings.fps / settings.speed
     if not estimate <= MAX_FRAMES:
-        raise ConfigError(f"the video would have {estimate:.3g} frames (--speed {settings.speed:g}, "
-                          f"--fps {settings.fps:g}, {duration:g} s), more than {MAX_FRAMES}; "
-                          "raise --speed or lower --fps")
+        raise ConfigError(
+            f"the video would have {estimate:.3g} frames (--speed {settings.speed:g}, "
+            f"--fps {settings.fps:g}, {duration:g} s), more than {MAX_FRAMES}; "
+            "raise --speed or lower --fps"
+        )
     return frame_count(duration, settings.speed, settings.fps)
 
 
@@ -110,8 +124,7 @@ class VideoSettings:
                 raise ConfigError(f"--{name} must be a number > 0, got {v!r}")
         if self.fps > MAX_FPS:
             raise ConfigError(f"--fps must be <= {MAX_FPS:g}, got {self.fps!r}")
-        if not (isinstance(self.trail, (int, float)) and math.isfinite(self.trail)
-                and self.trail >= 0):
+        if not (isinstance(self.trail, (int, float)) and math.isfinite(self.trail) and self.trail >= 0):
             raise ConfigError(f"--trail must be a number >= 0, got {self.trail!r}")
         w, h = self.size
         if w < 320 or h < 180 or w % 2 or h % 2:

@@ -10,9 +10,26 @@ from __future__ import annotations
 
 from ..evaders import model_by_id
 
-__all__ = ["model_colour", "model_label", "HERDER", "HERDER_EDGE", "REFERENCE", "HULL",
-           "BACKGROUND", "GRID", "PANEL", "TEXT", "TRAIL_EVADER", "TRAIL_HERDER",
-           "CLUSTER_COLOURS", "WALL", "cluster_colour", "final_colour", "bgr", "rgb01"]
+__all__ = [
+    "model_colour",
+    "model_label",
+    "HERDER",
+    "HERDER_EDGE",
+    "REFERENCE",
+    "HULL",
+    "BACKGROUND",
+    "GRID",
+    "PANEL",
+    "TEXT",
+    "TRAIL_EVADER",
+    "TRAIL_HERDER",
+    "CLUSTER_COLOURS",
+    "WALL",
+    "cluster_colour",
+    "final_colour",
+    "bgr",
+    "rgb01",
+]
 
 Colour = tuple[int, int, int]
 
@@ -46,8 +63,13 @@ TRAIL_EVADER: Colour = (165, 195, 220)
 TRAIL_HERDER: Colour = (240, 160, 160)
 WALL: Colour = (70, 70, 80)
 CLUSTER_COLOURS: tuple[Colour, ...] = (
-    (44, 160, 44), (148, 103, 189), (227, 119, 194), (23, 190, 207),
-    (188, 189, 34), (140, 86, 75), (127, 127, 127),
+    (44, 160, 44),
+    (148, 103, 189),
+    (227, 119, 194),
+    (23, 190, 207),
+    (188, 189, 34),
+    (140, 86, 75),
+    (127, 127, 127),
 )
 
 

@@ -68,11 +68,29 @@ SCHEMA: dict[str, tuple[tuple[str | int, ...], str, str]] = {
     "record_every": ((), "i", "positive"),
 }
 #: Members every saved run has.
-REQUIRED = ("t", "evaders", "herders", "reference", "controlled", "centres", "hull_offsets",
-            "hull_vertices", "hull_labels", "evader_models", "scenario")
+REQUIRED = (
+    "t",
+    "evaders",
+    "herders",
+    "reference",
+    "controlled",
+    "centres",
+    "hull_offsets",
+    "hull_vertices",
+    "hull_labels",
+    "evader_models",
+    "scenario",
+)
 
-_DAMAGED = (zipfile.BadZipFile, zlib.error, EOFError, OSError, ValueError, RuntimeError,
-            NotImplementedError)
+_DAMAGED = (
+    zipfile.BadZipFile,
+    zlib.error,
+    EOFError,
+    OSError,
+    ValueError,
+    RuntimeError,
+    NotImplementedError,
+)
 
 
 def _header(f: IO[bytes], name: str) -> tuple[tuple[int, ...], bool, np.dtype]:
@@ -99,16 +117,16 @@ def _read_member(z: zipfile.ZipFile, info: zipfile.ZipInfo, budget: list[int]) -
         shape, fortran, dtype = _header(f, name)
         nbytes = int(np.prod(shape, dtype=object)) * dtype.itemsize
         if nbytes > info.file_size:
-            raise ConfigError(f"{name} claims {nbytes} bytes of data, but the archive holds "
-                              f"{info.file_size}")
+            raise ConfigError(f"{name} claims {nbytes} bytes of data, but the archive holds {info.file_size}")
         if nbytes > budget[0]:
-            raise ConfigError(f"{name} needs {nbytes / 2**30:.3g} GiB, more than the "
-                              f"{max(budget[0], 0) / 2**30:.3g} GiB of memory available")
+            raise ConfigError(
+                f"{name} needs {nbytes / 2**30:.3g} GiB, more than the "
+                f"{max(budget[0], 0) / 2**30:.3g} GiB of memory available"
+            )
         budget[0] -= nbytes
         data = f.read(nbytes + 1)
     if len(data) != nbytes:
-        raise ConfigError(f"{name} is truncated or too long: {len(data)} bytes of data, "
-                          f"header says {nbytes}")
+        raise ConfigError(f"{name} is truncated or too long: {len(data)} bytes of data, header says {nbytes}")
     if dtype.kind == "U" and nbytes > 4 * MAX_TEXT_BYTES:
         raise ConfigError(f"{name} is longer than {MAX_TEXT_BYTES} characters")
     if not nbytes:
@@ -144,13 +162,21 @@ def _check_shape(key: str, arr: np.ndarray, sizes: dict[str, int]) -> None:
     shape, kind, _ = SCHEMA[key]
     want = tuple(sizes[d] if isinstance(d, str) else d for d in shape)
     if arr.shape != want:
-        raise ConfigError(f"{key} has shape {list(arr.shape)}, expected {list(want)} "
-                          f"({' x '.join(map(str, shape)) or 'a scalar'})")
-    ok = {"f": arr.dtype.kind == "f", "i": arr.dtype.kind in "iu", "U": arr.dtype.kind == "U",
-          "b": arr.dtype.kind == "b"}[kind]
+        raise ConfigError(
+            f"{key} has shape {list(arr.shape)}, expected {list(want)} "
+            f"({' x '.join(map(str, shape)) or 'a scalar'})"
+        )
+    ok = {
+        "f": arr.dtype.kind == "f",
+        "i": arr.dtype.kind in "iu",
+        "U": arr.dtype.kind == "U",
+        "b": arr.dtype.kind == "b",
+    }[kind]
     if not ok:
-        raise ConfigError(f"{key} has dtype {arr.dtype}, expected "
-                          f"{ {'f': 'floats', 'i': 'integers', 'U': 'a string', 'b': 'a bool'}[kind]}")
+        raise ConfigError(
+            f"{key} has dtype {arr.dtype}, expected "
+            f"{ {'f': 'floats', 'i': 'integers', 'U': 'a string', 'b': 'a bool'}[kind] }"
+        )
 
 
 def _check_values(key: str, arr: np.ndarray, sizes: dict[str, int]) -> None:
@@ -170,8 +196,7 @@ def _check_values(key: str, arr: np.ndarray, sizes: dict[str, int]) -> None:
         bad = f"must be clusters below {sizes['n']}"
     elif rule == "model" and not np.isin(arr, (0, 1)).all():
         bad = "must be 0 (Inverse) or 1 (Exponential)"
-    elif rule == "offsets" and not (arr[0] == 0 and arr[-1] == sizes["H"]
-                                    and (np.diff(arr) >= 0).all()):
+    elif rule == "offsets" and not (arr[0] == 0 and arr[-1] == sizes["H"] and (np.diff(arr) >= 0).all()):
         bad = f"must rise from 0 to {sizes['H']}"
     elif rule == "positive" and not arr >= 1:
         bad = "must be >= 1"
@@ -200,12 +225,18 @@ def read_trajectory(path: str | Path) -> tuple[dict[str, np.ndarray], Scenario]:
     try:
         for key in ("t", "hull_vertices"):
             if arrays[key].ndim != 1:
-                raise ConfigError(f"{key} has shape {list(arrays[key].shape)}, expected "
-                                  f"[{SCHEMA[key][0][0]}]")
+                raise ConfigError(
+                    f"{key} has shape {list(arrays[key].shape)}, expected [{SCHEMA[key][0][0]}]"
+                )
         _check_shape("scenario", arrays["scenario"], {})
         scenario = _scenario(arrays, p)
-        sizes = {"K": len(arrays["t"]), "K1": len(arrays["t"]) + 1, "m": scenario.herd.count,
-                 "n": scenario.herders.count, "H": len(arrays["hull_vertices"])}
+        sizes = {
+            "K": len(arrays["t"]),
+            "K1": len(arrays["t"]) + 1,
+            "m": scenario.herd.count,
+            "n": scenario.herders.count,
+            "H": len(arrays["hull_vertices"]),
+        }
         if sizes["K"] == 0:
             raise ConfigError("holds no recorded instant")
         for key, arr in arrays.items():

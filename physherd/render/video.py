@@ -67,8 +67,10 @@ class _CvWriter:
         finally:
             cv2.utils.logging.setLogLevel(level)
         if not self.writer.isOpened():
-            raise ConfigError(f"OpenCV cannot write an mp4v video of {size[0]}x{size[1]} at "
-                              f"{fps:g} fps to {shown}; check --size and --fps")
+            raise ConfigError(
+                f"OpenCV cannot write an mp4v video of {size[0]}x{size[1]} at "
+                f"{fps:g} fps to {shown}; check --size and --fps"
+            )
 
     def write(self, frame: np.ndarray) -> None:
         self.writer.write(frame)
@@ -90,8 +92,10 @@ def require_codec(codec: str) -> Any:
     try:
         import av
     except ImportError:
-        raise ConfigError("--codec h264 (the default) needs PyAV, a dependency of physherd: "
-                          "pip install av (or use --codec mp4v)") from None
+        raise ConfigError(
+            "--codec h264 (the default) needs PyAV, a dependency of physherd: "
+            "pip install av (or use --codec mp4v)"
+        ) from None
     return av
 
 
@@ -192,22 +196,32 @@ class VideoFile:
         If the folder is missing or unwritable, or PyAV is missing for h264.
     """
 
-    def __init__(self, path: str | Path, fps: float, size: tuple[int, int],
-                 codec: str = "h264", crf: int = 23) -> None:
+    def __init__(
+        self,
+        path: str | Path,
+        fps: float,
+        size: tuple[int, int],
+        codec: str = "h264",
+        crf: int = 23,
+    ) -> None:
         self.path = check_video_path(path)
         self.frames = 0
         if self.path.is_dir():
             raise ConfigError(f"video path {self.path} is a folder")
         try:
-            fd, tmp = tempfile.mkstemp(prefix=f".{self.path.stem}.", suffix=".partial.mp4",
-                                       dir=self.path.parent if str(self.path.parent) else ".")
+            fd, tmp = tempfile.mkstemp(
+                prefix=f".{self.path.stem}.",
+                suffix=".partial.mp4",
+                dir=self.path.parent if str(self.path.parent) else ".",
+            )
             os.close(fd)
         except OSError as exc:
             raise ConfigError(f"cannot write video {self.path}: {exc.strerror or exc}") from None
         self._tmp: str | None = tmp
         try:
-            encoder = (_AvWriter(tmp, fps, size, crf) if codec == "h264"
-                       else _CvWriter(tmp, fps, size, self.path))
+            encoder = (
+                _AvWriter(tmp, fps, size, crf) if codec == "h264" else _CvWriter(tmp, fps, size, self.path)
+            )
             self._writer = _EncoderThread(encoder, (size[1], size[0], 3))
         except BaseException:
             self._discard()

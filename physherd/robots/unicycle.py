@@ -60,15 +60,21 @@ class Unicycle(RobotModel):
     prefix = ""
     parameters = (
         Parameter("omega_max", 3.0, "rad/s", "turn-rate limit", positive=True),
-        Parameter("alpha_max", 0.0, "rad/s^2", "angular-acceleration limit; 0 = none",
-                  minimum=0.0),
-        Parameter("lookahead", 0.5, "m", "distance of the tracked point ahead of the axle",
-                  positive=True),
+        Parameter("alpha_max", 0.0, "rad/s^2", "angular-acceleration limit; 0 = none", minimum=0.0),
+        Parameter("lookahead", 0.5, "m", "distance of the tracked point ahead of the axle", positive=True),
         Parameter("reverse", True, "", "may drive backwards (v in [-v_max, v_max])"),
     )
 
-    def __init__(self, v_max: float, dt: float, omega_max: float = 3.0, a_max: float = 4.0,
-                 alpha_max: float = 0.0, lookahead: float = 0.5, reverse: bool = True) -> None:
+    def __init__(
+        self,
+        v_max: float,
+        dt: float,
+        omega_max: float = 3.0,
+        a_max: float = 4.0,
+        alpha_max: float = 0.0,
+        lookahead: float = 0.5,
+        reverse: bool = True,
+    ) -> None:
         super().__init__(v_max, dt)
         self.omega_max = omega_max
         self.a_max = a_max

@@ -43,8 +43,7 @@ class World(ABC):
         self.scenario = scenario
 
     @abstractmethod
-    def reset(self, evaders: np.ndarray, herders: np.ndarray, herd: Herd,
-              rng: np.random.Generator) -> None:
+    def reset(self, evaders: np.ndarray, herders: np.ndarray, herd: Herd, rng: np.random.Generator) -> None:
         """Place the evaders (m, 2) and herders (n, 2) at rest [m]."""
 
     @abstractmethod

@@ -26,8 +26,7 @@ class KinematicWorld(World):
 
     name = "kinematic"
 
-    def reset(self, evaders: np.ndarray, herders: np.ndarray, herd: Herd,
-              rng: np.random.Generator) -> None:
+    def reset(self, evaders: np.ndarray, herders: np.ndarray, herd: Herd, rng: np.random.Generator) -> None:
         self.herd = herd
         self._x = np.array(evaders, dtype=float)
         self._u = np.array(herders, dtype=float)

@@ -64,8 +64,13 @@ EVADER, HERDER, WALL = 1, 2, 3
 
 _GET = pb.BodyFields.POSITION | pb.BodyFields.VELOCITY
 _SET = pb.BodyFields.VELOCITY | pb.BodyFields.FORCE
-_ARB = (pb.ArbiterFields.BODY_A_ID | pb.ArbiterFields.BODY_B_ID | pb.ArbiterFields.CONTACT_COUNT
-        | pb.ArbiterFields.TOTAL_IMPULSE | pb.ArbiterFields.DISTANCE_1)
+_ARB = (
+    pb.ArbiterFields.BODY_A_ID
+    | pb.ArbiterFields.BODY_B_ID
+    | pb.ArbiterFields.CONTACT_COUNT
+    | pb.ArbiterFields.TOTAL_IMPULSE
+    | pb.ArbiterFields.DISTANCE_1
+)
 
 
 def drag_gain(response_time: float, h: float) -> float:
@@ -97,8 +102,7 @@ class PhysicsWorld(World):
     name = "physics"
 
     # ----------------------------------------------------------------- set-up
-    def reset(self, evaders: np.ndarray, herders: np.ndarray, herd: Herd,
-              rng: np.random.Generator) -> None:
+    def reset(self, evaders: np.ndarray, herders: np.ndarray, herd: Herd, rng: np.random.Generator) -> None:
         s, p = self.scenario, self.scenario.physics
         self.herd = herd
         m, n = len(evaders), len(herders)
@@ -111,7 +115,7 @@ class PhysicsWorld(World):
         bodies = self._add_bodies(evaders, herders)
         segments = self._add_walls()
         ids = self._map_rows(bodies)
-        self._bodies = bodies                             # keep the bodies alive
+        self._bodies = bodies  # keep the bodies alive
         self._make_buffers()
         self._set_gains()
         # contact statistics: herder and wall bodies by id; the radii sum of a
@@ -123,16 +127,22 @@ class PhysicsWorld(World):
         r_e, r_h = p.evader_radius, p.herder_radius
         self._radius_sum = np.array([[r_e + r_e, r_e + r_h], [r_h + r_e, r_h + r_h]])
         self._equal_radii = r_e == r_h
-        self._state = np.zeros((self._R, 4))              # [x, y, vx, vy] per row
+        self._state = np.zeros((self._R, 4))  # [x, y, vx, vy] per row
         self._state[self._all_rows, :2] = np.concatenate([evaders, herders])
         self._target = np.zeros((self._R, 2))
         self._mean_vel = np.zeros((self._R, 2))
-        self._sq_max = np.zeros(self._R)                  # largest squared speeds
+        self._sq_max = np.zeros(self._R)  # largest squared speeds
         self._sq_max_unclamped = np.zeros(self._R)
         self._velocity_changed = True
-        self._stats = {"contacts_sum": 0, "contacts_max": 0, "samples": 0,
-                       "min_ratio": math.inf, "max_penetration": 0.0,
-                       "herder_impulse": 0.0, "herder_contacts_sum": 0}
+        self._stats = {
+            "contacts_sum": 0,
+            "contacts_max": 0,
+            "samples": 0,
+            "min_ratio": math.inf,
+            "max_penetration": 0.0,
+            "herder_impulse": 0.0,
+            "herder_contacts_sum": 0,
+        }
         self._settle()
 
     def _make_space(self) -> pymunk.Space:
@@ -155,7 +165,11 @@ class PhysicsWorld(World):
             space.add(b)
             if p.evader_radius > 0:
                 c = pymunk.Circle(b, p.evader_radius)
-                c.friction, c.elasticity, c.collision_type = p.evader_friction, p.evader_elasticity, EVADER
+                c.friction, c.elasticity, c.collision_type = (
+                    p.evader_friction,
+                    p.evader_elasticity,
+                    EVADER,
+                )
                 space.add(c)
             bodies.append(b)
         for xy in np.asarray(herders, dtype=float):
@@ -172,6 +186,7 @@ class PhysicsWorld(World):
             bodies.append(b)
         self._herder_touching = 0
         if p.herder_radius > 0 and len(herders):
+
             def begin(arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
                 self._herder_touching += 1
 
@@ -223,10 +238,10 @@ class PhysicsWorld(World):
         self._set_arr = np.zeros((R, 4))
         self._set = pb.Buffer()
         self._set.set_float_buf(self._set_arr)
-        self._force_arr = np.zeros((R, 2))               # forces only, when no velocity changed
+        self._force_arr = np.zeros((R, 2))  # forces only, when no velocity changed
         self._force = pb.Buffer()
         self._force.set_float_buf(self._force_arr)
-        self._half = pb.Buffer()                          # one field (positions or velocities) read
+        self._half = pb.Buffer()  # one field (positions or velocities) read
         self._arb = pb.Buffer()
 
     def _set_gains(self) -> None:
@@ -242,15 +257,21 @@ class PhysicsWorld(World):
         k_e, k_h = drag_gain(p.response_time, self._h), drag_gain(p.herder_response_time, self._h)
         self._gain = per_row(p.evader_mass * k_e, 0.0 if kinematic else p.herder_mass * k_h, 0.0)
         # zero response time: the velocity itself is imposed at every sub-step
-        self._impose = per_row(float(p.response_time == 0.0),
-                               float(kinematic or p.herder_response_time == 0.0), 0.0) > 0
+        self._impose = (
+            per_row(
+                float(p.response_time == 0.0),
+                float(kinematic or p.herder_response_time == 0.0),
+                0.0,
+            )
+            > 0
+        )
         self._gain[self._impose] = 0.0
         self._gain2 = np.repeat(self._gain[:, None], 2, axis=1)
         self._impose2 = np.repeat(self._impose[:, None], 2, axis=1)
         self._any_impose = bool(self._impose.any())
         self._diff = np.zeros((self._R, 2))
         self._vmax = per_row(s.herd.v_max, s.herders.v_max, np.inf)
-        self._vmax2_low = self._vmax ** 2 * (1.0 - 1e-12)
+        self._vmax2_low = self._vmax**2 * (1.0 - 1e-12)
 
     def _max_penetration(self) -> float:
         self._arb.clear()
@@ -464,7 +485,7 @@ class PhysicsWorld(World):
     @property
     def bodies(self) -> tuple[list[pymunk.Body], list[pymunk.Body]]:
         """The pymunk bodies of the evaders and of the herders (for inspection)."""
-        return self._bodies[:self._m], self._bodies[self._m:]
+        return self._bodies[: self._m], self._bodies[self._m :]
 
     def stats(self) -> dict[str, Any]:
         """Physics statistics of the run (sampled at every sub-step).

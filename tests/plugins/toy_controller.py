@@ -22,8 +22,7 @@ __all__ = ["Behind"]
 class Behind:
     """Formation behind the herd, opposite the reference."""
 
-    parameters = (Parameter("standoff", 10.0, "m", "distance kept beyond the herd's radius",
-                            minimum=0.0),)
+    parameters = (Parameter("standoff", 10.0, "m", "distance kept beyond the herd's radius", minimum=0.0),)
 
     def reset(self, scenario: Any, rng: np.random.Generator, model: Any) -> None:
         """Keep the team size, speed limit and standoff."""

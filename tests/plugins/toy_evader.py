@@ -31,8 +31,9 @@ class Square(HerderRepulsion):
         """``theta sum_i d / |d|^2``."""
         return p["theta"][:, None] * np.einsum("kn,knc->kc", 1.0 / r2, d)
 
-    def gradient(self, d: np.ndarray, r2: np.ndarray, p: Mapping[str, np.ndarray],
-                 clamped: np.ndarray) -> np.ndarray:
+    def gradient(
+        self, d: np.ndarray, r2: np.ndarray, p: Mapping[str, np.ndarray], clamped: np.ndarray
+    ) -> np.ndarray:
         """``d/dd (d / r^2) = I / r^2 - 2 d d^T / r^4``."""
         inv2 = np.where(clamped, 0.0, 1.0 / r2)
         outer = d[..., :, None] * d[..., None, :]

@@ -21,11 +21,18 @@ class BangBang(RobotModel):
     """Full speed or standstill."""
 
     name = "bangbang"
-    parameters = (Parameter("threshold", 0.25, "", "fraction of v_max below which it stops",
-                            minimum=0.0, maximum=1.0),)
+    parameters = (
+        Parameter(
+            "threshold",
+            0.25,
+            "",
+            "fraction of v_max below which it stops",
+            minimum=0.0,
+            maximum=1.0,
+        ),
+    )
 
-    def __init__(self, v_max: float, dt: float, a_max: float = 0.0,
-                 threshold: float = 0.25) -> None:
+    def __init__(self, v_max: float, dt: float, a_max: float = 0.0, threshold: float = 0.25) -> None:
         super().__init__(v_max, dt)
         self.threshold = threshold
 
@@ -38,12 +45,16 @@ class BangBang(RobotModel):
         """Full speed along the command, or nothing."""
         speed = np.hypot(command[:, 0], command[:, 1])
         go = speed > self.threshold * self.v_max
-        unit = np.divide(command, speed[:, None], out=np.zeros_like(command),
-                         where=speed[:, None] > 0)
+        unit = np.divide(command, speed[:, None], out=np.zeros_like(command), where=speed[:, None] > 0)
         self._v = np.where(go[:, None], self.v_max * unit, 0.0)
         self._heading = np.where(go, np.arctan2(self._v[:, 1], self._v[:, 0]), self._heading)
-        return Motion(self._v * self.dt, self._v.copy(), self._heading.copy(),
-                      np.where(go, self.v_max, 0.0), np.zeros(len(speed)))
+        return Motion(
+            self._v * self.dt,
+            self._v.copy(),
+            self._heading.copy(),
+            np.where(go, self.v_max, 0.0),
+            np.zeros(len(speed)),
+        )
 
     @property
     def heading(self) -> np.ndarray:

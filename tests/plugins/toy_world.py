@@ -40,7 +40,6 @@ class WindyWorld(KinematicWorld):
 
     name = "windy"
 
-    def reset(self, evaders: np.ndarray, herders: np.ndarray, herd: Any,
-              rng: np.random.Generator) -> None:
+    def reset(self, evaders: np.ndarray, herders: np.ndarray, herd: Any, rng: np.random.Generator) -> None:
         """The kinematic world's reset, with the wind in the evaders' dynamics."""
         super().reset(evaders, herders, _Windy(herd), rng)
