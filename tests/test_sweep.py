@@ -215,11 +215,14 @@ def test_sigint_stops_a_parallel_sweep_and_it_resumes(tmp_path):
         "20,30,40",
         "--herders",
         "3,4",
+        "--seeds",
+        "0-3",
         "--duration",
         "12",
         "--backend",
         "kinematic",
     ]
+    # 24 runs, so a SIGINT sent after the first one lands before the last, even when loaded
     proc = subprocess.Popen(
         [
             sys.executable,
@@ -241,10 +244,10 @@ def test_sigint_stops_a_parallel_sweep_and_it_resumes(tmp_path):
     _, err = proc.communicate(timeout=60)
     finished = stamps(out)
     assert proc.returncode == 130 and "run the same command again to resume" in err
-    assert 1 <= len(finished) < 6
+    assert 1 <= len(finished) < 24
     assert main(["sweep", *grid, "--out", str(out), "--quiet", "--jobs", "2"]) == 0
     after = stamps(out)
-    assert len(after) == 6 and {k: after[k] for k in finished} == finished
+    assert len(after) == 24 and {k: after[k] for k in finished} == finished
 
 
 def test_a_failing_run_does_not_stop_the_sweep(tmp_path, monkeypatch, capsys):
