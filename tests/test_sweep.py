@@ -238,6 +238,9 @@ def test_sigint_stops_a_parallel_sweep_and_it_resumes(tmp_path):
         ],
         stderr=subprocess.PIPE,
         text=True,
+        # a disposition of SIG_IGN survives exec: give the sweep Ctrl-C as a terminal would,
+        # whatever an earlier test or library left ignored in this process
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     wait_for_runs(proc, out, 1)
     proc.send_signal(signal.SIGINT)
