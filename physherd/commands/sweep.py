@@ -3,11 +3,8 @@
 from __future__ import annotations
 
 import argparse
-import signal
 import sys
 import time
-from collections.abc import Iterator
-from contextlib import contextmanager
 from typing import Any
 
 from ..errors import ConfigError
@@ -114,24 +111,6 @@ def _add_grid_arguments(p: argparse.ArgumentParser) -> None:
     )
 
 
-@contextmanager
-def _sigterm_interrupts() -> Iterator[None]:
-    """SIGTERM behaves like Ctrl-C for the duration (so workers are stopped cleanly)."""
-
-    def handler(signum: int, frame: Any) -> None:
-        raise KeyboardInterrupt
-
-    try:
-        old = signal.signal(signal.SIGTERM, handler)
-    except ValueError:  # not the main thread
-        yield
-        return
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, old)
-
-
 def _tasks(args: argparse.Namespace) -> list[Any]:
     """The grid the flags describe, one task per run."""
     from ..sweep import expand_grid, parse_ints, parse_list, parse_seeds
@@ -201,17 +180,16 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     outcomes = executor.map(todo)
     interrupted = False
     try:
-        with _sigterm_interrupts():
-            for outcome in outcomes:
-                ok += outcome.ok
-                if not outcome.ok:
-                    failures.append({"name": outcome.name, "error": outcome.error, "detail": outcome.detail})
-                line = _outcome_line(outcome)
-                if bar.enabled:  # clear the bar's line before printing
-                    sys.stderr.write("\r\033[K")
-                say(f"[{ok + len(failures):{len(str(len(todo)))}d}/{len(todo)}] {line}")
-                bar.update(ok + len(failures), f"{ok} done, {len(failures)} failed")
-    except KeyboardInterrupt:
+        for outcome in outcomes:
+            ok += outcome.ok
+            if not outcome.ok:
+                failures.append({"name": outcome.name, "error": outcome.error, "detail": outcome.detail})
+            line = _outcome_line(outcome)
+            if bar.enabled:  # clear the bar's line before printing
+                sys.stderr.write("\r\033[K")
+            say(f"[{ok + len(failures):{len(str(len(todo)))}d}/{len(todo)}] {line}")
+            bar.update(ok + len(failures), f"{ok} done, {len(failures)} failed")
+    except KeyboardInterrupt:  # Ctrl-C, or SIGTERM (physherd.cli raises Terminated for it)
         interrupted = True
     finally:
         outcomes.close()  # type: ignore[attr-defined]  # a generator: stops the workers if we leave early

@@ -94,7 +94,7 @@ class HerdingParallelEnv(ParallelEnv):  # type: ignore[misc]
             model=model,
             duration=duration,
         )
-        if render_mode not in (None, *self.metadata["render_modes"]):
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ConfigError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.scenario = s
         self.render_mode = render_mode
