@@ -71,6 +71,9 @@ _ARB = (
     | pb.ArbiterFields.TOTAL_IMPULSE
     | pb.ArbiterFields.DISTANCE_1
 )
+#: The arbiter fields that count contacts and find the smallest distance: all the
+#: statistics need when no herder touches anything and there are no walls.
+_ARB_MIN = pb.ArbiterFields.CONTACT_COUNT | pb.ArbiterFields.DISTANCE_1
 
 
 def drag_gain(response_time: float, h: float) -> float:
@@ -275,9 +278,9 @@ class PhysicsWorld(World):
 
     def _max_penetration(self) -> float:
         self._arb.clear()
-        pb.get_space_arbiters(self.space, _ARB, self._arb)
-        ints = np.frombuffer(self._arb.int_buf(), dtype=np.uintp).reshape(-1, 3)
-        dist = np.frombuffer(self._arb.float_buf()).reshape(-1, 3)[ints[:, 2] > 0, 2]
+        pb.get_space_arbiters(self.space, _ARB_MIN, self._arb)
+        count = np.frombuffer(self._arb.int_buf(), dtype=np.uintp)
+        dist = np.frombuffer(self._arb.float_buf())[count > 0]
         return float(-dist.min()) if len(dist) else 0.0
 
     def _settle(self, max_steps: int = 500) -> None:
@@ -378,23 +381,44 @@ class PhysicsWorld(World):
         With one radii sum for every touching pair of discs (no herder in
         contact, or equal radii) the smallest distance ratio is
         ``1 + min(d) / (r_a + r_b)``, as ``1 + d / r`` is monotonic in d under
-        rounding.
+        rounding.  Without walls and while no herder touches anything, only the
+        contact counts and distances are read (half the cost of reading the
+        bodies and impulses too, at 20,000 arbiters).
         """
         self._arb.clear()
-        pb.get_space_arbiters(self.space, _ARB, self._arb)
+        full = self._walls or self._herder_touching > 0  # else counts and distances suffice
+        pb.get_space_arbiters(self.space, _ARB if full else _ARB_MIN, self._arb)
         st = self._stats
         st["samples"] += int(sample)
-        ints = np.frombuffer(self._arb.int_buf(), dtype=np.uintp).reshape(-1, 3)
-        live = ints[:, 2] > 0
+        ints = np.frombuffer(self._arb.int_buf(), dtype=np.uintp).reshape(-1, 3 if full else 1)
+        live = ints[:, -1] > 0
         count = int(np.count_nonzero(live))
         if count == 0:
             return
-        flt = np.frombuffer(self._arb.float_buf()).reshape(-1, 3)
+        flt = np.frombuffer(self._arb.float_buf()).reshape(-1, 3 if full else 1)
         if count < len(ints):
             ints, flt = ints[live], flt[live]
         if sample:
             st["contacts_sum"] += count
             st["contacts_max"] = max(st["contacts_max"], count)
+        if full:
+            self._mixed_statistics(ints, flt, sample)
+        else:
+            self._distance_statistics(float(flt.min()), self._radius_sum[0, 0])
+
+    def _distance_statistics(self, d_min: float, radius_sum: float) -> None:
+        """Largest penetration and smallest distance ratio from the smallest distance ``d_min``."""
+        st = self._stats
+        st["max_penetration"] = max(st["max_penetration"], -d_min)
+        st["min_ratio"] = min(st["min_ratio"], float(1.0 + d_min / radius_sum))
+
+    def _mixed_statistics(self, ints: np.ndarray, flt: np.ndarray, sample: bool) -> None:
+        """The statistics of touching arbiters that may involve herders or walls.
+
+        ``ints`` holds the two body ids and the contact count of each touching
+        arbiter, ``flt`` its total impulse and its distance.
+        """
+        st = self._stats
         dist = flt[:, 2]
         d_min = float(dist.min())
         st["max_penetration"] = max(st["max_penetration"], -d_min)
