@@ -39,23 +39,31 @@ def main(base_dir: str, improved_dir: str) -> None:
     print("|---|---:|---:|---|---|---|")
     for key in failing:
         b, c = base[key], improved[key]
-        print(f"| {key[0]} | {key[1]} | {key[2]} | {c.paper[2]} | {b.colour} ({len(b.seeds)}) | "
-              f"{c.colour} ({len(c.seeds)}) |")
-    print(f"\ncells the paper colours yellow or red: {len(failing)}; green on average: "
-          f"paper's method {sum(base[k].colour == 'green' for k in failing)}, "
-          f"improved {sum(improved[k].colour == 'green' for k in failing)}")
+        print(
+            f"| {key[0]} | {key[1]} | {key[2]} | {c.paper[2]} | {b.colour} ({len(b.seeds)}) | "
+            f"{c.colour} ({len(c.seeds)}) |"
+        )
+    print(
+        f"\ncells the paper colours yellow or red: {len(failing)}; green on average: "
+        f"paper's method {sum(base[k].colour == 'green' for k in failing)}, "
+        f"improved {sum(improved[k].colour == 'green' for k in failing)}"
+    )
     worse = [k for k in green if base[k].colour == "green" and improved[k].colour != "green"]
-    print(f"cells the paper colours green: {len(green)}; green on average with the paper's method: "
-          f"{sum(base[k].colour == 'green' for k in green)}, with the improved one: "
-          f"{sum(improved[k].colour == 'green' for k in green)}; "
-          f"green with the paper's method but not with the improved one: {worse or 'none'}")
+    print(
+        f"cells the paper colours green: {len(green)}; green on average with the paper's method: "
+        f"{sum(base[k].colour == 'green' for k in green)}, with the improved one: "
+        f"{sum(improved[k].colour == 'green' for k in green)}; "
+        f"green with the paper's method but not with the improved one: {worse or 'none'}"
+    )
     for name, cells in (("paper's method", base), ("improved", improved)):
         counts = {"green": 0, "yellow": 0, "red": 0}
         for k in failing:
             for colour, n in cells[k].seed_colours.items():
                 counts[colour] += n
-        print(f"runs in the 16 cells, {name}: {sum(counts.values())} "
-              f"({counts['green']} green, {counts['yellow']} yellow, {counts['red']} red)")
+        print(
+            f"runs in the 16 cells, {name}: {sum(counts.values())} "
+            f"({counts['green']} green, {counts['yellow']} yellow, {counts['red']} red)"
+        )
 
 
 if __name__ == "__main__":
