@@ -43,6 +43,7 @@ __all__ = [
     "AUTO_FMM_MIN",
     "resolve_interactions",
     "repulsion_velocity",
+    "target_columns",
 ]
 
 #: Pairs per block: 32768 float64 pairs are 256 KiB per scratch array.
@@ -138,15 +139,8 @@ def interaction_velocity(
     block_pairs : int
         Pairs evaluated per block (at least two target rows per block).
     """
-    x = np.asarray(x, dtype=float)
-    m = len(x)
-    sx = np.ascontiguousarray(x[:, 0])
-    sy = np.ascontiguousarray(x[:, 1])
-    if targets is None:
-        tx, ty, g = sx, sy, gain
-    else:
-        idx = np.asarray(targets, dtype=np.intp)
-        tx, ty, g = sx[idx], sy[idx], gain[idx]
+    sx, sy, tx, ty, g = target_columns(x, gain, targets)
+    m = len(sx)
     k = len(tx)
     out = np.empty((k, 2))
     if k == 0:
@@ -171,6 +165,35 @@ def interaction_velocity(
         np.einsum("ij,ij->i", ddy, rr, out=out[a : a + n, 1])
     out *= g[:, None]
     return out
+
+
+def target_columns(
+    x: np.ndarray, gain: np.ndarray, targets: np.ndarray | None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The sources' x and y columns (contiguous), and the targets' columns and gains.
+
+    Parameters
+    ----------
+    x : array_like, shape (m, 2)
+        Evader positions [m], the sources of the exact pair sums.
+    gain : ndarray, shape (m,)
+        Per-evader gains g_j [m^2/s].
+    targets : ndarray of int or None
+        Indices of the evaders to evaluate; all when None.
+
+    Returns
+    -------
+    sx, sy, tx, ty, g : ndarray
+        Source columns, target columns and target gains (the sources' own
+        arrays when ``targets`` is None).
+    """
+    x = np.asarray(x, dtype=float)
+    sx = np.ascontiguousarray(x[:, 0])
+    sy = np.ascontiguousarray(x[:, 1])
+    if targets is None:
+        return sx, sy, sx, sy, gain
+    idx = np.asarray(targets, dtype=np.intp)
+    return sx, sy, sx[idx], sy[idx], gain[idx]
 
 
 _LOCAL = threading.local()

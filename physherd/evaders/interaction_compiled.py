@@ -30,6 +30,8 @@ import numba
 import numpy as np
 from numba.core.codegen import get_host_cpu_features
 
+from .interaction import target_columns
+
 __all__ = ["compiled_velocity"]
 
 
@@ -169,14 +171,7 @@ def compiled_velocity(
     :func:`~physherd.evaders.interaction.interaction_velocity`; O(m k) time
     for k targets, O(m) memory.
     """
-    x = np.asarray(x, dtype=float)
-    sx = np.ascontiguousarray(x[:, 0])
-    sy = np.ascontiguousarray(x[:, 1])
-    if targets is None:
-        tx, ty, g = sx, sy, gain
-    else:
-        idx = np.asarray(targets, dtype=np.intp)
-        tx, ty, g = sx[idx], sy[idx], gain[idx]
+    sx, sy, tx, ty, g = target_columns(x, gain, targets)
     eps2 = float(min_distance) ** 2
     if targets is None:
         cx, cy = np.empty(len(sx)), np.empty(len(sx))
