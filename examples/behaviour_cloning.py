@@ -29,7 +29,8 @@ from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
 
 import physherd.envs  # noqa: F401  (registers Herding-v0)
-from physherd.policies import ControllerPolicy, RandomPolicy, run_episode
+from examples.herding_policies import print_episodes
+from physherd.policies import ControllerPolicy, RandomPolicy
 
 
 def collect(env: gymnasium.Env, seeds: range, driver: Any = None) -> tuple[np.ndarray, np.ndarray]:
@@ -119,15 +120,7 @@ def main(argv: list[str] | None = None) -> None:
         f"Herding-v0, {args.backend}, m={args.evaders}, n={args.herders}, "
         f"{args.duration:g} s, held-out seeds 0..{args.test - 1}"
     )
-    print("| policy | seed | return | chi | L_mu [m] | L_sigma [m^2] |")
-    print("| --- | --- | --- | --- | --- | --- |")
-    for name, policy in policies.items():
-        for seed in range(args.test):
-            r = run_episode(env, policy, seed=seed)
-            print(
-                f"| {name} | {seed} | {r['return']:.1f} | {r['chi']:.2f} | "
-                f"{r.get('L_mu', float('nan')):.4g} | {r.get('L_sigma', float('nan')):.4g} |"
-            )
+    print_episodes(env, policies, range(args.test))
 
 
 if __name__ == "__main__":

@@ -12,11 +12,25 @@ chi (fraction of evaders within the goal radius of x*) and L_mu, L_sigma.
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 import gymnasium
 
 import physherd.envs  # noqa: F401  (registers Herding-v0)
 from physherd.policies import ControllerPolicy, RandomPolicy, run_episode
+
+
+def print_episodes(env: gymnasium.Env, policies: dict[str, Any], seeds: range) -> None:
+    """One markdown row per (policy, seed): return, chi, L_mu and L_sigma of the episode."""
+    print("| policy | seed | return | chi | L_mu [m] | L_sigma [m^2] |")
+    print("| --- | --- | --- | --- | --- | --- |")
+    for name, policy in policies.items():
+        for seed in seeds:
+            r = run_episode(env, policy, seed=seed)
+            print(
+                f"| {name} | {seed} | {r['return']:.1f} | {r['chi']:.2f} | "
+                f"{r.get('L_mu', float('nan')):.4g} | {r.get('L_sigma', float('nan')):.4g} |"
+            )
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -37,15 +51,7 @@ def main(argv: list[str] | None = None) -> None:
     )
     policies = {"random": RandomPolicy(env, seed=0), "implicit expert": ControllerPolicy(env)}
     print(f"Herding-v0, {args.backend}, m={args.evaders}, n={args.herders}, {args.duration:g} s episodes")
-    print("| policy | seed | return | chi | L_mu [m] | L_sigma [m^2] |")
-    print("| --- | --- | --- | --- | --- | --- |")
-    for name, policy in policies.items():
-        for seed in range(args.seeds):
-            r = run_episode(env, policy, seed=seed)
-            print(
-                f"| {name} | {seed} | {r['return']:.1f} | {r['chi']:.2f} | "
-                f"{r.get('L_mu', float('nan')):.4g} | {r.get('L_sigma', float('nan')):.4g} |"
-            )
+    print_episodes(env, policies, range(args.seeds))
 
 
 if __name__ == "__main__":
