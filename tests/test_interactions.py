@@ -110,8 +110,14 @@ def test_missing_package_one_line_error_and_auto_fallback(monkeypatch):
     assert ia.resolve_interactions("auto", 5000) == "fmm"
 
 
-def test_cli_missing_package_exits_2_before_writing(monkeypatch, tmp_path, capsys):
-    monkeypatch.setattr(ia, "_installed", lambda package: False)
+@pytest.mark.parametrize(
+    "missing, value, needle",
+    [(True, "fmm", "needs pyfmmlib"), (False, "gpu", "herd.interactions")],
+    ids=["missing-package", "unknown-backend"],
+)
+def test_cli_bad_backend_exits_2_before_writing(missing, value, needle, monkeypatch, tmp_path, capsys):
+    if missing:
+        monkeypatch.setattr(ia, "_installed", lambda package: False)
     code = main(
         [
             "run",
@@ -122,11 +128,11 @@ def test_cli_missing_package_exits_2_before_writing(monkeypatch, tmp_path, capsy
             "--out",
             str(tmp_path / "r"),
             "--set",
-            "herd.interactions=fmm",
+            f"herd.interactions={value}",
         ]
     )
     err = capsys.readouterr().err.strip().splitlines()
-    assert code == 2 and len(err) == 1 and "needs pyfmmlib" in err[0]
+    assert code == 2 and len(err) == 1 and needle in err[0]
     assert not (tmp_path / "r").exists()
 
 
@@ -169,25 +175,6 @@ def test_metrics_record_the_backend_that_ran(tmp_path, capsys):
         metrics = json.loads((out / "metrics.json").read_text())
         assert metrics["interactions"] == expect
         assert metrics["scenario"]["herd"]["interactions"] == backend
-
-
-def test_cli_bad_backend_exits_2_with_one_line(tmp_path, capsys):
-    code = main(
-        [
-            "run",
-            "--evaders",
-            "5",
-            "--duration",
-            "0.4",
-            "--out",
-            str(tmp_path / "r"),
-            "--set",
-            "herd.interactions=gpu",
-        ]
-    )
-    err = capsys.readouterr().err.strip().splitlines()
-    assert code == 2 and len(err) == 1 and "herd.interactions" in err[0]
-    assert not (tmp_path / "r").exists()
 
 
 def test_scenario_round_trip_keeps_the_backend():
