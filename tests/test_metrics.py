@@ -185,3 +185,88 @@ def test_no_colour_without_both_metrics_and_scalar_goal_tests_are_bools():
     assert goal_reached(np.array([0.5, 0.95]), 0.9).tolist() == [False, True]
     assert _max_norm(np.zeros((0, 2))) == 0.0  # no herders: no speed
     assert _max_norm(np.array([[3.0, 4.0], [1.0, 0.0]])) == 5.0
+
+
+def _chi_run(times, chis, m=4, **spec):
+    """An accumulator fed instants at ``times`` whose chi is ``chis`` (k of m evaders at x* = 0)."""
+    acc = MetricsAccumulator(MetricsSpec(goal_radius=1.0, **spec), (0.0, 1.0))
+    for t, chi in zip(times, chis):
+        x = np.full((m, 2), 1000.0)
+        x[: round(chi * m)] = 0.0
+        acc.update(t, x, np.zeros(2), np.zeros((m, 2)), np.zeros((1, 2)))
+    return acc
+
+
+def test_the_window_is_closed_up_to_a_nanosecond_of_rounding():
+    # window [1, 2]: instants 1e-9 s outside its edges (t = k dt rounded) are in; 0.5 and 2.5 are out
+    acc = MetricsAccumulator(MetricsSpec(), (1.0, 2.0))
+    ref = np.zeros(2)
+    x = np.array([[0.0, 0.0], [2.0, 0.0]])  # centroid (1, 0), spread (1, 0)
+    for t in (0.5, 1.0 - 1e-9, 1.5, 2.0 + 1e-9, 2.5):
+        acc.update(t, x + [t, 0.0], ref, np.zeros((2, 2)), np.zeros((1, 2)))
+    r = acc.result()
+    assert r["window_samples"] == 3
+    # centroids (2 - 1e-9, 0), (2.5, 0), (3 + 1e-9, 0): mean (2.5, 0)
+    assert r["L_mu"] == pytest.approx(2.5, rel=1e-12)
+    assert r["L_sigma"] == pytest.approx(1.0, rel=1e-12)
+
+
+def test_the_largest_speeds_are_kept_over_every_instant():
+    acc = MetricsAccumulator(MetricsSpec(), (0.0, 1.0))
+    x = np.zeros((2, 2))
+    evaders = [np.array([[3.0, 4.0], [0.0, 1.0]]), np.array([[5.0, 12.0], [0.0, 0.0]]), np.zeros((2, 2))]
+    herders = [np.array([[6.0, 8.0]]), np.array([[1.0, 0.0]]), np.array([[0.0, 0.0]])]
+    for t, ve, vh in zip([0.0, 0.5, 1.0], evaders, herders):
+        acc.update(t, x, np.zeros(2), ve, vh)
+    r = acc.result()
+    assert r["max_evader_speed"] == 13.0 and r["max_herder_speed"] == 10.0  # |(5, 12)|, |(6, 8)|
+
+
+def test_chi_best_and_the_first_instant_with_every_evader_in():
+    acc = _chi_run([0.0, 1.0, 2.0, 3.0], [0.5, 1.0, 0.25, 1.0])
+    r = acc.result()
+    assert r["chi_best"] == 1.0
+    assert r["all_in_time"] == 1.0 and acc.all_in  # the first instant with chi = 1, not the later one
+    before = _chi_run([0.0, 1.0], [0.5, 0.75])
+    assert before.result()["chi_best"] == 0.75
+    assert before.result()["all_in_time"] is None and not before.all_in
+    assert _chi_run([0.0], [0.0]).result()["chi_best"] == 0.0  # chi = 0 is a score too, not NaN
+
+
+def test_control_effort_weights_each_command_by_the_time_it_is_applied():
+    # (3, 4) from 0 to 0.5 s, (1, 0) from 0.5 to 1.25 s: 25 * 0.5 + 1 * 0.75 = 13.25 m^2/s
+    acc = MetricsAccumulator(MetricsSpec(), (0.0, 1.0))
+    x, v = np.zeros((2, 2)), np.zeros((2, 2))
+    for t, c in zip([0.0, 0.5, 1.25], [np.array([[3.0, 4.0]]), np.array([[1.0, 0.0]]), None]):
+        acc.update(t, x, np.zeros(2), v, v[:1], np.zeros((1, 2)), c)
+    assert acc.result()["control_effort"] == pytest.approx(13.25, rel=1e-15)
+
+
+def test_a_run_of_one_instant_has_chi_at_that_second():
+    r = _chi_run([0.0], [0.5]).result()
+    assert r["chi_t"] == [0.0] and r["chi"] == [0.5] and r["chi_final"] == 0.5
+
+
+def test_chi_per_second_when_the_first_instant_is_between_seconds_and_on_ties():
+    # instants at 2.5, 3.5 and 4.5 s: the seconds 3 and 4 are each half-way between two instants,
+    # and take the earlier one's chi; nothing before the first instant (2 s) is scored
+    r = _chi_run([2.5, 3.5, 4.5], [0.25, 0.5, 0.75]).result()
+    assert r["chi_t"] == [3.0, 4.0] and r["chi"] == [0.25, 0.5]
+    # off the half-way points each second takes the nearer instant: 3 <- 3.2 (0.2 s), 4 <- 3.9 (0.1 s)
+    r = _chi_run([2.5, 3.2, 3.9, 4.6], [0.25, 0.5, 0.75, 1.0]).result()
+    assert r["chi_t"] == [3.0, 4.0] and r["chi"] == [0.5, 0.75]
+
+
+def test_chi_per_second_when_instants_are_more_than_a_second_apart():
+    # instants 0 and 2.9 s: second 1 is nearer 0 (1 s against 1.9 s), second 2 nearer 2.9 (0.9 s against 2 s)
+    r = _chi_run([0.0, 2.9], [0.25, 0.75]).result()
+    assert r["chi_t"] == [0.0, 1.0, 2.0] and r["chi"] == [0.25, 0.25, 0.75]
+
+
+def test_escapes_are_counted_per_evader_from_the_centroid():
+    from physherd.metrics import escaped_count
+
+    ring = np.array([[8.0, 0.0], [-8.0, 0.0], [0.0, 8.0], [0.0, -8.0]])  # each 8 m from the centroid
+    assert escaped_count(ring, 10.0) == 0 and escaped_count(ring, 7.9) == 4
+    two = np.vstack([np.zeros((8, 2)), [[100.0, 0.0], [-100.0, 0.0]]])  # centroid (0, 0)
+    assert escaped_count(two, 10.0) == 2
