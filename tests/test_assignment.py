@@ -88,3 +88,43 @@ def test_qhull_vertices_are_convex_hulls_in_its_order():
         qhull_vertices_2d(line)
     with pytest.raises(QhullError):
         ConvexHull(line)
+
+
+def test_three_points_off_a_line_are_a_triangle_counter_clockwise():
+    x = np.array([[0.0, 0.0], [4.0, 0.0], [0.0, 3.0]])
+    hull = convex_hull_vertices(x)
+    assert sorted(hull) == [0, 1, 2]
+    (ax, ay), (bx, by), (cx, cy) = x[hull]
+    assert (bx - ax) * (cy - ay) - (by - ay) * (cx - ax) == 12.0  # twice the signed area: counter-clockwise
+
+
+@pytest.mark.parametrize(
+    "x",
+    [
+        # the line y = 100 m, its points symmetric about the foot of the perpendicular from the origin
+        np.array([[-1.5, 100.0], [-0.5, 100.0], [1.5, 100.0], [0.5, 100.0]]),
+        # the line through (100, 0) m along (1, 1)
+        np.array([[100.0, 0.0], [101.0, 1.0], [103.0, 3.0], [102.0, 2.0]]),
+    ],
+)
+def test_collinear_herds_off_the_origin_give_their_two_extremes(x):
+    # the extremes along the line are the points with the smallest and largest coordinate along it: 0 and 2
+    assert sorted(convex_hull_vertices(x)) == [0, 2]
+
+
+def test_the_assignment_calls_the_kmeans_it_is_given_with_its_restarts(monkeypatch):
+    from controllers.kmeans import KMEANS, lloyd_kmeans
+    from physherd import Scenario
+
+    calls = []
+
+    def probe(pts, k, n_init, seed):
+        calls.append((len(pts), k, n_init))
+        return lloyd_kmeans(pts, k, n_init, seed)
+
+    monkeypatch.setitem(KMEANS._entries, "probe", probe)
+    x = np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0], [5.0, 5.0]])  # 4 hull vertices
+    DynamicAssignment(2, n_init=3, kmeans="probe").assign(x, np.random.default_rng(0))
+    assert calls == [(4, 2, 3)]
+    default = DynamicAssignment(2)
+    assert (default.n_init, default.kmeans) == (Scenario().controller.kmeans_n_init, "numpy") == (1, "numpy")

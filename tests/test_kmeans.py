@@ -66,3 +66,18 @@ def test_run_with_numpy_kmeans_is_the_sklearn_run():
         runs[backend] = (np.concatenate(controlled), obs.evaders)
     np.testing.assert_array_equal(runs["numpy"][0], runs["sklearn"][0])
     np.testing.assert_array_equal(runs["numpy"][1], runs["sklearn"][1])
+
+
+def test_empty_clusters_take_the_points_furthest_from_their_centres():
+    # scikit-learn's rule: with two clusters empty, the two points furthest from their own centre move,
+    # the furthest to the first empty cluster; here all four are in cluster 0, centred at the origin
+    from controllers.kmeans import _relocate_empty
+
+    x = np.array([[0.0, 0.0], [1.0, 0.0], [10.0, 0.0], [20.0, 0.0]])  # squared distances 0, 1, 100, 400
+    old = np.array([[0.0, 0.0], [100.0, 100.0], [200.0, 200.0]])
+    labels = np.zeros(4, dtype=int)
+    sums = np.array([[31.0, 0.0], [0.0, 0.0], [0.0, 0.0]])
+    counts = np.array([4.0, 0.0, 0.0])
+    _relocate_empty(x, old, labels, sums, counts)
+    np.testing.assert_array_equal(sums, [[1.0, 0.0], [20.0, 0.0], [10.0, 0.0]])
+    np.testing.assert_array_equal(counts, [2.0, 1.0, 1.0])
