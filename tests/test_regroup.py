@@ -194,3 +194,56 @@ def test_herding_act_regroups_the_free_herders_and_solves_for_the_engaged_ones()
     off.clock = _Marks()
     off.act(obs)
     assert off.free_.tolist() == [False, False, False] and off.clock.stages == ["assignment", "controller"]
+
+
+def test_herding_reset_gives_every_key_to_its_parts_and_act_the_moving_reference():
+    from controllers.interface import Observation
+
+    s = Scenario().replace(
+        {
+            "herd.count": 40,
+            "herders.count": 3,
+            "herders.v_max": 3.0,
+            "controller.F": 0.3,
+            "controller.H": 40.0,
+            "controller.damping": 0.01,
+            "controller.model": "full",
+            "controller.feedforward": True,
+            "controller.kmeans": "sklearn",
+            "controller.kmeans_n_init": 2,
+        }
+    )
+    sim = Simulation(s)
+    sim.reset()
+    model = sim.herd.controller_model()
+    hc = HerdingController()
+    hc.reset(s, np.random.default_rng(0), model)
+    ic = hc.implicit
+    assert (ic.F, ic.H, ic.damping, ic.v_max, ic.model, ic.feedforward) == (
+        0.3,
+        40.0,
+        0.01,
+        3.0,
+        "full",
+        True,
+    )
+    assert (hc.assignment.n_init, hc.assignment.kmeans) == (2, "sklearn")
+    assert hc.free_.dtype == bool and hc.free_.tolist() == [False, False, False]
+    # a moving, accelerating reference reaches Implicit Control's feedforward term
+    x = herd(4, m=40)
+    ang = np.linspace(0.0, 2.0 * np.pi, 3, endpoint=False)
+    u = 35.0 * np.c_[np.cos(ang), np.sin(ang)]
+    ref, vref, aref = np.array([-30.0, -30.0]), np.array([-0.2, 0.1]), np.array([0.05, -0.02])
+    cmd = hc.act(Observation(0.0, x, u, ref, vref, aref))
+    assert hc.free_.dtype == bool and not hc.free_.any()
+    again = HerdingController()
+    again.reset(s, np.random.default_rng(0), model)
+    a = again.assignment.assign(x, again.rng)
+    np.testing.assert_array_equal(
+        cmd.velocity, again.implicit.velocity(model, x, u, a.controlled, ref, vref, aref)
+    )
+    # the regroup radius is a length like any other: 0.5 m frees every herder here (none so near an evader)
+    small = HerdingController()
+    small.reset(s.replace({"controller.regroup_radius": 0.5}), np.random.default_rng(0), model)
+    small.act(Observation(0.0, x, u, ref, vref, aref))
+    assert small.free_.tolist() == [True, True, True]
