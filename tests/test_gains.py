@@ -103,3 +103,32 @@ def test_gain_report_lists_the_condition_time_constants_and_discrete_poles():
     # T = 1.5: pole 1 - 2 * 1.5 = -2 outside (unstable, not marginal)
     d = analyse_gains(2.0, 0.5, dt=1.5)["discrete"]
     assert d["poles"]["F"] == pytest.approx(-2.0) and not d["stable"] and not d["marginal"]
+
+
+def test_matrix_gains_are_checked_in_their_eigenbasis():
+    # F = [[1, 0.2], [0.2, 1]] has eigenvalues 1.2 and 0.8 (eigenvectors (1, 1) and (1, -1)); with H = I the
+    # block [[-F, 0.5 I], [0.5 I, -H]] splits into [[-f, 0.5], [0.5, -1]] for f = 1.2 and 0.8, whose
+    # eigenvalues are (-(f + 1) -+ sqrt((f - 1)^2 + 1)) / 2
+    rep = stability_condition(np.array([[1.0, 0.2], [0.2, 1.0]]), np.eye(2))
+    expected = sorted((-(f + 1) + s * np.sqrt((f - 1) ** 2 + 1)) / 2 for f in (1.2, 0.8) for s in (-1, 1))
+    assert rep.stable is True
+    np.testing.assert_allclose(rep.eigenvalues, expected, rtol=1e-12)
+    assert rep.margin == pytest.approx((1.8 - np.sqrt(1.04)) / 2, rel=1e-12)
+    # F = [[0.3, 0.25], [0.25, 0.3]]: eigenvalues 0.55 and 0.05; 0.05 x 1 < 1/4 breaks the condition
+    # although each diagonal entry alone (0.3 x 1) would meet it
+    assert stability_condition(np.array([[0.3, 0.25], [0.25, 0.3]]), np.eye(2)).stable is False
+
+
+@pytest.mark.parametrize(
+    "F, H",
+    [
+        (np.eye(2), np.eye(3)),  # different sizes
+        (np.ones((2, 3)), np.ones((2, 3))),  # the same shape, not square
+        (np.ones(2), np.ones(2)),  # vectors
+    ],
+)
+def test_gains_of_the_wrong_shape_are_refused(F, H):
+    with pytest.raises(
+        ParameterError, match=r"^F and H must be scalars or square matrices of the same size$"
+    ):
+        stability_condition(F, H)

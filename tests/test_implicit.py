@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from controllers.geometry import saturate
+from controllers.geometry import saturate, unit_rows
 from controllers.implicit import ImplicitController
 
 from .conftest import make_herd
@@ -14,6 +14,12 @@ def test_saturate_clamps_norm_and_keeps_direction():
     s = saturate(v, 1.0)
     np.testing.assert_allclose(np.linalg.norm(s, axis=1), [1.0, 0.5, 0.0])
     np.testing.assert_allclose(s[0], [0.6, 0.8])
+
+
+def test_unit_rows_gives_no_direction_at_or_under_eps():
+    v = np.array([[3.0, 4.0], [0.5, 0.0], [0.0, 0.0]])
+    np.testing.assert_array_equal(unit_rows(v, eps=0.5), [[0.6, 0.8], [0.0, 0.0], [0.0, 0.0]])
+    np.testing.assert_array_equal(unit_rows(v), [[0.6, 0.8], [1.0, 0.0], [0.0, 0.0]])
 
 
 def _setup(seed=0, model="inverse"):
