@@ -163,3 +163,34 @@ def test_hysteresis_boundaries_and_the_farthest_of_two_kept_candidates():
     assert ca._keep_previous(np.arange(2), tied, np.zeros(2, dtype=int), centre, np.array([0])).tolist() == [
         0
     ]
+
+
+def test_assign_keeps_last_periods_pick_through_the_hysteresis():
+    # one cluster (one herder) of four hull vertices about (0.05, 0.05): first Eq. 13's furthest, evader 0
+    # (9.95 m); then evader 1 moves out to (0, 10.5), now the furthest (10.45 m), but evader 0 is still
+    # 9.96 m out, over 0.9 of that: it stays controlled
+    x = np.array([[10.0, 0.0], [0.0, 9.9], [-9.8, 0.0], [0.0, -9.7], [0.0, 0.0]])
+    ca = ConsistentAssignment(1)
+    assert ca.assign(x, np.random.default_rng(0)).controlled.tolist() == [0]
+    moved = x.copy()
+    moved[1] = [0.0, 10.5]
+    assert ca.assign(moved, np.random.default_rng(0)).controlled.tolist() == [0]
+    assert DynamicAssignment(1).assign(moved, np.random.default_rng(0)).controlled.tolist() == [1]
+
+
+def test_consistent_cold_start_uses_the_kmeans_it_is_given_and_make_assignment_its_defaults(monkeypatch):
+    from controllers.kmeans import KMEANS, lloyd_kmeans
+
+    calls = []
+
+    def probe(pts, k, n_init, seed):
+        calls.append((len(pts), k, n_init))
+        return lloyd_kmeans(pts, k, n_init, seed)
+
+    monkeypatch.setitem(KMEANS._entries, "probe", probe)
+    x = np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0], [5.0, 5.0]])  # 4 hull vertices
+    ConsistentAssignment(2, n_init=3, kmeans="probe").assign(x, np.random.default_rng(0))
+    assert calls == [(4, 2, 3)]
+    for name in ("paper", "consistent", "outlier"):
+        method = make_assignment(name, 4)
+        assert (method.n_herders, method.n_init, method.kmeans) == (4, 1, "numpy")

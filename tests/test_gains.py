@@ -132,3 +132,22 @@ def test_gains_of_the_wrong_shape_are_refused(F, H):
         ParameterError, match=r"^F and H must be scalars or square matrices of the same size$"
     ):
         stability_condition(F, H)
+
+
+@pytest.mark.parametrize("F, H", [(0.25, 50.0), (50.0, 0.25)])
+def test_cascade_figures_are_points_of_its_time_grid(F, H):
+    # e(t) = (exp(-H t) - exp(-F t)) / (F - H) sampled on 20001 points over 10 max(1/F, 1/H): the peak
+    # time is one of the two grid points about t* = ln(H / F) / (H - F); the settling time is the last grid
+    # point where |e| > 2 % of the peak
+    c = analyse_gains(F, H)["cascade"]
+    step = 10.0 * max(1 / F, 1 / H) / 20000
+
+    def e(t):
+        return (np.exp(-H * t) - np.exp(-F * t)) / (F - H)
+
+    t_star = np.log(H / F) / (H - F)
+    k = c["peak_time"] / step
+    assert k == pytest.approx(round(k), abs=1e-6) and abs(c["peak_time"] - t_star) <= step
+    k = c["settling_time"] / step
+    assert k == pytest.approx(round(k), abs=1e-6)
+    assert e(c["settling_time"]) > 0.02 * c["peak"] >= e(c["settling_time"] + step)

@@ -124,3 +124,30 @@ def test_lloyd_refills_an_empty_cluster():
     np.testing.assert_array_equal(labels, [0, 0, 1, 1])
     np.testing.assert_array_equal(centres, _on_the_x_axis([0.5, 10.5]))
     assert inertia == 4 * 0.25
+
+
+def test_every_thread_draws_from_its_own_seeded_state():
+    import threading
+
+    rng = np.random.default_rng(3)
+    pts = hull_points(rng, 400)
+    here = lloyd_kmeans(pts, 4, 2, 123)
+    there = []
+    worker = threading.Thread(target=lambda: there.append(lloyd_kmeans(pts, 4, 2, 123)))
+    worker.start()
+    worker.join()
+    np.testing.assert_array_equal(there[0], here)  # a new thread's first call: the same draws
+    np.testing.assert_array_equal(lloyd_kmeans(pts, 4, 2, 123), sklearn_kmeans(pts, 4, 2, 123))
+
+
+def test_lloyd_leaves_a_cluster_empty_when_every_point_is_on_its_centre():
+    # two coincident points, two clusters: nothing to relocate; scikit-learn's Lloyd step gives the empty
+    # cluster the zero of its (empty) sum, the herd's mean in lloyd_kmeans' centred frame
+    from controllers.kmeans import _lloyd
+
+    labels, centres, inertia = _lloyd(
+        np.array([[1.0, 1.0], [1.0, 1.0]]), np.array([[1.0, 1.0], [5.0, 5.0]]), 0.0
+    )
+    np.testing.assert_array_equal(labels, [0, 0])
+    np.testing.assert_array_equal(centres, [[1.0, 1.0], [0.0, 0.0]])
+    assert inertia == 0.0

@@ -270,3 +270,50 @@ def test_escapes_are_counted_per_evader_from_the_centroid():
     assert escaped_count(ring, 10.0) == 0 and escaped_count(ring, 7.9) == 4
     two = np.vstack([np.zeros((8, 2)), [[100.0, 0.0], [-100.0, 0.0]]])  # centroid (0, 0)
     assert escaped_count(two, 10.0) == 2
+
+
+def test_a_colour_needs_a_metric_above_its_cut_off_not_at_it():
+    # Definition 1: red if L_mu > 0.6, yellow if L_sigma > 1.0 (paper units); at the cut-offs, green
+    assert classify(0.6, 1.0) == "green"
+    assert classify(0.6 + 1e-12, 1.0) == "red" and classify(0.6, 1.0 + 1e-12) == "yellow"
+
+
+def test_the_run_is_coloured_with_the_scenarios_cut_offs():
+    # L_mu = 5 m = 0.5 (10 m), L_sigma = 100 m^2 = 1 (10 m)^2: green by the paper's cut-offs
+    x = np.array([[-5.0, 0.0], [15.0, 0.0]])  # centroid (5, 0), spread (100, 0)
+
+    def colour(**cut_offs):
+        acc = MetricsAccumulator(MetricsSpec(**cut_offs), (0.0, 1.0))
+        acc.update(0.0, x, np.zeros(2), np.zeros((2, 2)), np.zeros((1, 2)))
+        return acc.result()["success"]
+
+    assert colour() == "green"
+    assert colour(red_L_mu=0.4) == "red"
+    assert colour(yellow_L_sigma=0.5) == "yellow"
+
+
+def test_metrics_json_keys_of_a_run_and_of_no_instant_at_all():
+    spec = MetricsSpec(escape_radius=30.0, goal_radius=12.0)
+    acc = MetricsAccumulator(spec, (1.0, 3.0))
+    empty = acc.result()  # nothing recorded: undefined metrics, no escape, no speed
+    assert math.isnan(empty["L_mu"]) and math.isnan(empty["L_sigma"]) and empty["success"] is None
+    assert math.isnan(empty["chi_final"]) and math.isnan(empty["chi_mean"]) and math.isnan(empty["chi_best"])
+    assert empty["escaped"] == 0 and empty["window_samples"] == 0
+    assert empty["max_evader_speed"] == 0.0 and empty["max_herder_speed"] == 0.0
+    assert (empty["escape_radius"], empty["goal_radius"], empty["window"]) == (30.0, 12.0, [1.0, 3.0])
+    acc.update(2.0, np.zeros((3, 2)), np.zeros(2), np.zeros((3, 2)), np.zeros((1, 2)))
+    r = acc.result()
+    assert set(r) == {
+        "L_mu", "L_sigma", "L_mu_paper", "L_sigma_paper", "success", "escaped", "escape_radius",
+        "max_herder_speed", "max_evader_speed", "window", "window_samples", "goal_radius", "chi_final",
+        "chi_mean", "goal_time", "chi_best", "all_in_time", "path_length", "control_effort", "chi_t", "chi",
+        "units", "task_units",
+    }  # fmt: skip
+    assert r["success"] == "green" and r["max_evader_speed"] == 0.0 and r["max_herder_speed"] == 0.0
+
+
+def test_chi_of_one_instant_is_a_python_float():
+    from physherd.metrics import goal_fraction
+
+    chi = goal_fraction(np.array([[0.0, 0.0], [3.0, 4.0], [9.0, 0.0]]), np.zeros(2), 5.0)
+    assert type(chi) is float and chi == 2 / 3
