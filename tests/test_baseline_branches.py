@@ -481,3 +481,19 @@ def test_strombom_controller_constructed_without_reset():
     c = StrombomController(StrombomGains(noise=0.5), seed=7)
     v = c.add_noise(np.array([[3.0, 4.0]]), 0.0)
     assert np.linalg.norm(v) == pytest.approx(5.0) and not np.allclose(v, [[3.0, 4.0]])
+
+
+def test_the_hold_starts_at_the_hold_radius_and_ends_beyond_the_resume_radius_anywhere():
+    # |G - x*| <= hold_radius starts the hold, <= resume_radius keeps it: both radii count as inside
+    at_hold = StrombomController(HOLD, v_max=4.0)
+    at_hold.velocity(DIAMOND, np.array([[30.0, 0.0]]), np.array([-5.0, 0.0]))  # exactly 5 m
+    assert at_hold.holding
+    at_hold.velocity(DIAMOND, np.array([[30.0, 0.0]]), np.array([-8.0, 0.0]))  # exactly 8 m
+    assert at_hold.holding
+    # the same herd and goal moved to (100, 40): the distance G - x* is what counts, not where they are
+    shift = np.array([100.0, 40.0])
+    far = StrombomController(HOLD, v_max=4.0)
+    far.velocity(DIAMOND + shift, np.array([[130.0, 40.0]]), shift)
+    assert far.holding
+    far.velocity(DIAMOND + shift, np.array([[130.0, 40.0]]), shift + [-8.01, 0.0])
+    assert not far.holding
