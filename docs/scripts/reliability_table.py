@@ -199,14 +199,26 @@ _FOOTER = f"""
 
 **Mutation testing** with mutmut 3.8.1 (`pip install -e ".[test,mutation]"`).
 `pyproject.toml`'s `[tool.mutmut]` mutates `controllers/` and
-`physherd/metrics.py` (2,717 mutants) and, for each mutant, runs those tests
+`physherd/metrics.py` (2,740 mutants) and, for each mutant, runs those tests
 of a fast selection (the unit tests named there) that reach the mutated
 function:
 
 ```bash
-nice -n 10 mutmut run --max-children 2
+OMP_NUM_THREADS=1 nice -n 10 mutmut run --max-children 1   # append mutant names to run only those
 mutmut results        # the survivors; `mutmut show NAME` prints one
 ```
+
+`OMP_NUM_THREADS=1` is needed for true results.  mutmut forks each mutant's
+test process from its own process, which has run the clean tests first,
+scikit-learn's KMeans among them; KMeans' OpenMP thread pool (libgomp) does
+not survive a fork, so a forked child that calls KMeans waits for threads
+that no longer exist until mutmut's wall-clock limit, (estimated test time +
+1 s) x 15 = 145 s for the KMeans functions, ends it, and mutmut counts that
+as a kill ("timeout").  That is why `controllers/kmeans.py`'s mutants took
+over 100 s each before: their tests never finished.  With one OpenMP thread
+there is no pool to lose: the same mutant (`_relocate_empty__mutmut_25`) took
+2.1 s instead of 145 s, and survived (a test written since kills it).  Every
+timeout of the earlier runs was run again.
 
 Not mutated: `controllers/lama_kernels.py`, whose two functions are numba
 `@njit` kernels.  mutmut 3 mutates no decorated function, so running them
@@ -216,103 +228,134 @@ instead.  `do_not_mutate_patterns` matches single lines, so the body of
 `gain_parameters` (run at import) is mutated after all;
 `tests/test_import_time.py` calls it, and the package's `__getattr__`, again.
 
-Measured December 2026 on the shared 2-core machine at load average 7-11
-(mutmut's processes at `nice -n 10`), where a mutant took 2 s (killed by a unit
-test) to over 100 s (a survivor whose function every whole run reaches).  The
-full run did not fit in the time available, so it was made in parts, each with
-the command above and a list of mutant names:
+Measured 17 December 2026 on the shared 2-core machine, other jobs running
+(mutmut at `nice -n 10`, one child, `OMP_NUM_THREADS=1`, the default
+`fork`), in five parts, each the command above with a list of mutant names.
+The state folders of the morning's runs (08:11-09:41, before the fix) were
+reused for their kills only (mutmut 3 hashes each function and resets the
+results of one whose source changed; every survivor and timeout was run
+again), and parts D and E ran every kept kill again, so every result below
+was measured in the afternoon under the selection now in `pyproject.toml`:
 
-1. the selection of the time (the same unit tests without the ones added
-   since, plus five whole simulation runs of 2-8 s each): 1,546 mutants in
-   30 minutes, 1,080 killed;
-2. the selection now in `pyproject.toml` (the five whole runs left out: they
-   made a surviving mutant cost up to 28 s more), over every mutant that part
-   1 did not kill; after the tests written against the survivors, those
-   survivors again, and a random sample (`random.Random(26)`, one in ten) of the
-   1,252 mutants not yet run, then every mutant still not run, in file order
-   `physherd/metrics.py` first, until the time ran out.
+| part | mutants | what | wall time | load average |
+| --- | ---: | --- | ---: | --- |
+| A | 472 | every mutant never run (263 of `kmeans.py`, 55 of `gains.py`, 55 of `registry.py`, 21 of `geometry.py`, 72 of the changed `assignment.py`) and the 6 old timeouts | 24.6 min | 2.3-6.3 |
+| B | 468 | the 192 of `physherd/metrics.py` never run, every survivor again (276) with the tests written against them | 17.9 min | 3.0-6.2 |
+| C | 183 | every survivor again, with the tests written since | 5.0 min | 3.0-3.9 |
+| D | 60 | a random sample of the morning's first-selection kills (that selection also ran five whole simulations): 60 of 60 killed again | 0.9 min | 2.9-3.3 |
+| E | 1,890 | the other 1,863 kills kept from the morning, and Strömbom's 27 survivors after one more test: all 1,863 killed again | 11.4 min | 1.1-3.6 |
 
-A mutant killed in part 1 counts as killed: its test is one of the
-selection's or one of the whole runs, so the score below is that of the union
-of the two selections.  Per file ("run": mutants with a result):
+Per file ("crashed": the test process died, a kill too; "equivalent":
+survivors that compute the same thing, below):
 
-| file | mutants | run | killed | timeout | equivalent | survived | score | score without equivalents |
+| file | mutants | killed | timeout | crashed | survived | of them equivalent | score | score without equivalents |
 | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |
-| `controllers/__init__.py` | 12 | 12 | 11 | 0 | 0 | 1 | 91.7 % | 91.7 % |
-| `controllers/assignment.py` | 135 | 92 | 87 | 3 | 0 | 2 | 97.8 % | 97.8 % |
-| `controllers/assignment_variants.py` | 234 | 234 | 227 | 0 | 2 | 5 | 97.0 % | 97.8 % |
-| `controllers/gains.py` | 243 | 188 | 174 | 0 | 1 | 13 | 92.6 % | 93.0 % |
-| `controllers/geometry.py` | 58 | 37 | 34 | 0 | 1 | 2 | 91.9 % | 94.4 % |
-| `controllers/herding.py` | 110 | 110 | 98 | 0 | 0 | 12 | 89.1 % | 89.1 % |
-| `controllers/implicit.py` | 108 | 108 | 89 | 0 | 1 | 18 | 82.4 % | 83.2 % |
-| `controllers/kmeans.py` | 285 | 22 | 19 | 3 | 0 | 0 | 100.0 % | 100.0 % |
-| `controllers/lama.py` | 68 | 68 | 64 | 0 | 1 | 3 | 94.1 % | 95.5 % |
-| `controllers/registry.py` | 207 | 152 | 150 | 0 | 2 | 0 | 98.7 % | 100.0 % |
-| `controllers/regroup.py` | 158 | 158 | 139 | 2 | 15 | 2 | 89.2 % | 98.6 % |
-| `controllers/sector.py` | 190 | 190 | 187 | 0 | 3 | 0 | 98.4 % | 100.0 % |
-| `controllers/strombom.py` | 487 | 487 | 460 | 0 | 16 | 11 | 94.5 % | 97.7 % |
-| `physherd/metrics.py` | 422 | 230 | 187 | 2 | 0 | 41 | 82.2 % | 82.2 % |
-| **all** | 2717 | 2088 | 1926 | 10 | 42 | 110 | 92.7 % | 94.6 % |
+| `controllers/__init__.py` | 12 | 11 | 0 | 0 | 1 | 0 | 91.7 % | 91.7 % |
+| `controllers/assignment.py` | 158 | 136 | 0 | 4 | 18 | 18 | 88.6 % | 100.0 % |
+| `controllers/assignment_variants.py` | 234 | 231 | 0 | 0 | 3 | 2 | 98.7 % | 99.6 % |
+| `controllers/gains.py` | 243 | 232 | 0 | 0 | 11 | 11 | 95.5 % | 100.0 % |
+| `controllers/geometry.py` | 58 | 55 | 0 | 0 | 3 | 3 | 94.8 % | 100.0 % |
+| `controllers/herding.py` | 110 | 110 | 0 | 0 | 0 | 0 | 100.0 % | 100.0 % |
+| `controllers/implicit.py` | 108 | 105 | 0 | 0 | 3 | 3 | 97.2 % | 100.0 % |
+| `controllers/kmeans.py` | 285 | 252 | 0 | 0 | 33 | 31 | 88.4 % | 99.2 % |
+| `controllers/lama.py` | 68 | 64 | 0 | 0 | 4 | 4 | 94.1 % | 100.0 % |
+| `controllers/registry.py` | 207 | 203 | 0 | 0 | 4 | 2 | 98.1 % | 99.0 % |
+| `controllers/regroup.py` | 158 | 139 | 2 | 0 | 17 | 14 | 89.2 % | 97.9 % |
+| `controllers/sector.py` | 190 | 187 | 0 | 0 | 3 | 3 | 98.4 % | 100.0 % |
+| `controllers/strombom.py` | 487 | 463 | 0 | 0 | 24 | 20 | 95.1 % | 99.1 % |
+| `physherd/metrics.py` | 422 | 404 | 2 | 0 | 16 | 15 | 96.2 % | 99.8 % |
+| **all** | 2740 | 2592 | 4 | 4 | 140 | 126 | 94.9 % | 99.5 % |
 
-**Overall**: 1,936 of the 2,088 mutants run are killed (1926 by a
-failing test, 10 by a timeout): **92.7 %**; 152 survive, 42 of them
-equivalent (below), so 94.6 % of the mutants that can be killed are.  629 of
-the 2,717 mutants were not run (the table's "mutants" minus "run").  The random
-sample of part 2, which includes mutants of every file, scores 83.6 %
-(102 of 122 killed; 95 % interval 76.0-89.1 %), below the
-measured score, as the tests written against survivors raise the latter:
-with the mutants not run scored at the sample's rate, the whole score would
-be about 90.6 % (88.9-91.9 %).  The 85 % asked for is met by every
-file run in full except `controllers/implicit.py`
-(82.4 %); `controllers/kmeans.py` and much of
-`controllers/gains.py` and `physherd/metrics.py` were not run in full.
-Wall time of the six `mutmut run` commands (08:11-09:41, load average 7-11): 30, 17,
-17, 3, 12 and 9 minutes.
+**Overall**: 2,600 of the 2,740 mutants are killed (2,592 by a failing test,
+4 by the timeout, 4 by a crash): **94.9 %**, every file over 85 %
+(`controllers/assignment.py` 88.6 %, `controllers/kmeans.py` 88.4 % the
+lowest); **140 survive**, 126 of them equivalent, so 99.5 % of the mutants
+that can be killed are (2,600 of 2,614).  Two of the four timeouts are
+equivalent too (a block size of 1 in `free_herders`: the same result,
+65,536 times more loop passes); the other two loop forever.  Since
+[tool.mutmut] sets `process_isolation = "forkserver"` (each mutant forked
+from a server that has run no test), a run without `OMP_NUM_THREADS=1` is
+safe as well: four KMeans mutants gave the same verdicts that way, none
+timed out.
 
 "Equivalent" are survivors that no test can kill, because the mutant computes
-the same thing (read one by one; `mutmut show NAME`):
-upper-case `einsum` subscripts (the same contraction); another negative
-sentinel for "no evader" where only its sign is read; `zip(strict=None)` or
-the default for `strict=False`; `tangent / sign(angle)` for `* sign(angle)`
-(+-1; an angle of 0 takes the other branch); the sector rule's `found > 0`
-for `>= 0` (an eligible key is > rho_g >= 0); `get_close_matches` with
-n = 2 or 3 (only the first hint is used); the block size of `free_herders`
-(every evader is still compared; the size only bounds memory); `dtype=float`
-dropped where the value is already float or made float by the next
-operation; Strömbom's `arctan2(0, 0) = 0` fallback; a common factor on the
-regrouping bearing (angle and direction are scale-free, the result is
-normalised); the noise state set in `__init__` (the first period always
-draws); `holding = None` for `False`; `reshape(-2)` for `reshape(-1)`;
-hull vertices as int32 instead of intp; the noise step's counter shifted by
-one on both sides; the D matrix of an initial-condition response (no input).
+the same thing (read one by one; `mutmut show NAME`), by class:
+upper-case `einsum` subscripts (20: the same contraction); `dtype=float` or
+`intp` dropped (26) where the value is already so or made float by the next
+operation (an index of int32 indexes alike); `zip(strict=...)` changed where
+the lengths are equal by construction (5); `reshape(-2)` for `reshape(-1)`
+(3: numpy reads any negative size as "infer"); Lloyd's iteration in
+`controllers/kmeans.py` (13): its stopping test changed so that it stops an
+iteration later or relabels at the same fixed point (another first
+`labels_old` that no label equals, `converged` None or False, a comparison
+with None), `max_iter` 301, `astype(None)`, a division by a count of 1
+skipped, the shift as one sum of squares instead of the sum of squared norms
+(the same number); the seeding's cdf normalised twice or by a factor 1 +- 1e-16, a cap at
+n + 1 reached only by rounding, `searchsorted` sides differing only on an
+exact draw, a matrix-vector for a matrix-matrix product (5); the thread's
+cached RandomState rebuilt each call (4: the same draws, slower); the
+in-place `out=` of `np.maximum` dropped (2); Qhull's options (4: `Qt`
+triangulates facets, all of which are edges in 2-D; empty options as None)
+and its ConvexHull fallback for a scipy without `_Qhull` (3); the collinear
+fallback's SVD with full matrices (3: vt is 2 x 2 either way), a coincidence
+test that the next line repeats (1), a branch the line before makes
+unreachable (4, here and in `gains._cascade` and `_every_second`); the B and D
+matrices of an initial-condition response (4: no input), a first-order
+step's C (1: the figures are scale-free), `np.eye(shape[1])` of a square
+matrix (1); ties that give the same value either way (3: `saturate` at
+exactly v_max scales by 1, chi_best replaced by an equal chi, the cascade's
+2 % threshold met exactly); `rows = None` in Implicit Control (1:
+`udot[None] = ...` assigns every row); the sign of Eq. 14's summed offsets
+(2: only the norm is read); `_last_t` before the first sample (2: never read);
+`float("NAN")` (1); another negative sentinel for "no evader" where only its
+sign is read (2); the sector rule's `found > 0` for `>= 0` (an eligible key is
+> rho_g >= 0); `get_close_matches` with n = 2 or 3 (2: only the first hint is
+used); the block size of `free_herders` (4: every evader is still compared);
+`tangent / sign(angle)` for `* sign(angle)` (+-1; an angle of 0 takes the
+other branch); a common factor on the regrouping bearing (scale-free,
+normalised); Strömbom's `arctan2(0, 0) = 0` fallback; the noise state set in
+`__init__` and the noise step's counter shifted by one on both sides (5: the
+first period always draws); `holding = None` for `False`.
 
-The other survivors are real gaps, mostly comparisons at an exact tie (`<`
-for `<=`: the goal hold's radii, the detour's disc, the collect threshold,
-`saturate` at exactly v_max, the regroup closing angle), the KMeans
-implementation left at its default (numpy and scikit-learn give the same
-centres), defaults of constructors no test reads, and, in
-`physherd/metrics.py`, parts of `MetricsAccumulator`.
+The 14 real survivors: ties at exactly a threshold (`>=` for `>` in
+`free_herders`' radius, the regroup closing angle, Strömbom's collect
+threshold, the detour's disc), Strömbom's detour (its projection's lower clip,
+the herd's centre as a scalar mean), which no unit test pins down,
+`regroup_velocity`'s guard against a herder within 1 m of the herd's centre,
+the consistent assignment's Lloyd tolerance (1e-8 for 1e-9), scikit-learn's
+relocation with `kth` of the wrong sign (the same result unless numpy's
+partition orders the tail otherwise), a Lloyd start with every label 1, a
+default and a message of `controllers.registry.parameter_keys`,
+`_every_second`'s `<` for `<=` (different only for t >= 2^23 s, where 1e-9 s
+is below a float's resolution), and the package's `__getattr__` importing
+itself instead of its submodules, which only a fresh interpreter would see
+(the mutant is active only in mutmut's test process).
 
-**Branch coverage** (coverage.py 7.18) over the same selection (the one in
-`[tool.mutmut]`, 162 tests):
+**Branch coverage** of the package under the whole default suite (coverage.py
+7.18 with pytest-cov, one xdist worker):
 
 ```bash
-coverage run --branch --source=physherd,controllers -m pytest -n 0 -p no:randomly <the selection in [tool.mutmut]>
-coverage report --include="controllers/*,physherd/metrics.py"
+PYTHONPATH=$PWD nice -n 10 python -m pytest -q -n 1 --cov=physherd --cov=controllers --cov-branch --cov-report=term
 ```
 
-`controllers/` and `physherd/metrics.py`: 93 % of statements and branches
-together (1,002 statements, 194 branches; 49 statements and 9 branch parts
-missed), of which 34 statements are `controllers/lama_kernels.py`, which
-numba compiles, so coverage.py sees only its module level (without it
-`controllers/` has 98.6 % of its statements and 93.2 % of its branches);
-`controllers/kmeans.py` 89 %, `physherd/metrics.py` 96 % (27 of 30
-branches), every other file 96-100 %.  The **physherd package** as a whole
-under this selection: 16.9 % of its 1,840 branches and 31.9 % of its 7,897
-statements, since the selection is the controllers' and metrics' unit tests
-only; its coverage under the whole suite was not measured here (the whole
-suite is not run on the shared machine: `coverage run --branch
---source=physherd -m pytest -n 0` does it).
+29 min 37 s wall (12:11-12:41, load average 3.1-6.6); 1,289 tests passed,
+2 failed, both races of their timing with the loaded machine (the run had
+ended before the SIGINT of `tests/test_damaged_folders.py`'s signal test
+arrived; all 8 runs of `tests/test_killed.py`'s killed sweep had finished
+before the kill).  `physherd` and `controllers` together: **85.3 % of the
+2,084 branches** (1,778), 93.9 % of the 9,086 statements, 92.3 % of both;
+`physherd` alone 85.2 % of its 1,920 branches (93.6 % of its statements),
+`controllers` 87.2 % of 164 (97.9 % without `controllers/lama_kernels.py`),
+the mutated files 98.3 % of their 176 branches (`physherd/metrics.py` all 30).
+The weakest modules are code coverage.py cannot see from the test process:
+the numba kernels (`controllers/lama_kernels.py` 0 of 18 branches,
+`physherd/evaders/benchmark_kernels.py` 0 of 26: compiled), code run only in
+child processes, which this measurement does not follow (the CLI tests run
+`python -m physherd` as a subprocess: `physherd/commands/gains.py` 0 of 6
+branches, `physherd/commands/capacity.py` 5 of 16; the sweep's worker
+processes: `physherd/executors.py` 25 of 44; `physherd/envs/batch_bench.py`
+0 of 4), and `physherd/registry.py` (11 of 18: entry-point plugin loading and two
+of its refusals).
 
 Regenerate this page: `{COMMAND}`.
 """
