@@ -107,6 +107,26 @@ def test_i420_keeps_the_colour_of_a_thin_line():
     assert back[51, 100, 2] > back[51, 100, 0] + 30  # still red after the round trip
 
 
+@pytest.mark.parametrize("w, h", [(320, 180), (854, 480)])
+def test_encoder_pictures_are_to_i420(w, h):
+    # the segments' pictures are converted straight into the encoder's planes (padded rows at
+    # 854 px); they hold to_i420's bytes
+    av = pytest.importorskip("av")
+    from physherd.render.video import _i420_frame
+
+    rng = np.random.default_rng(0)
+    frame = rng.integers(0, 256, (h, w, 3), dtype=np.uint8)
+    frame[h // 3, :] = (40, 39, 214)
+    flat, n = to_i420(frame).reshape(-1), h * w
+    vf = _i420_frame(av, frame, np.empty((h * 3 // 2, w), np.uint8))
+    assert vf.planes[1].line_size > w // 2 or w == 320  # the padded case is exercised
+    planes = [flat[:n].reshape(h, w), flat[n : n + n // 4].reshape(h // 2, w // 2)]
+    planes.append(flat[n + n // 4 :].reshape(h // 2, w // 2))
+    for plane, want in zip(vf.planes, planes, strict=True):
+        got = np.frombuffer(plane, np.uint8).reshape(plane.height, plane.line_size)[:, : plane.width]
+        assert np.array_equal(got, want)
+
+
 def test_presets_are_checked():
     with pytest.raises(ConfigError, match="--preset"):
         VideoSettings(preset="placebo")
@@ -175,7 +195,7 @@ def test_a_video_takes_frames_or_segments_not_both(tmp_path):
     frame = np.zeros((180, 320, 3), np.uint8)
     video.write(frame)
     with pytest.raises(RuntimeError, match="frames or segments"):
-        video.write_segment(encode_segment([to_i420(frame)], 1, video.segments), 1)
+        video.write_segment(encode_segment([frame], 1, video.segments), 1)
     video.abort()
 
 

@@ -10,7 +10,7 @@ with a ``prepare`` function (the H.264 writer's conversion to YUV 4:2:0) has
 it applied in the workers too, and gets the results by ``write_prepared``.
 An H.264 video (a sink with ``write_segment``) is painted and encoded in
 the workers in segments of consecutive frames (:class:`SegmentPool`): each
-worker converts its frames, encodes them with libx264 in one thread
+worker converts its frames straight into the encoder's pictures, encodes them with libx264 in one thread
 (:func:`~physherd.render.video.encode_segment`) and hands back packets, which
 the calling process muxes into one stream in order; no frame crosses between
 processes.
@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from .frame import FrameDrawer, FrameState
-from .video import Packet, SegmentSpec, encode_segment, to_i420
+from .video import Packet, SegmentSpec, encode_segment
 
 #: Frames per H.264 segment (each starts with a keyframe: 4 s of video at 25 fps).
 SEGMENT_FRAMES = 100
@@ -64,6 +64,22 @@ def _paint(state: FrameState) -> np.ndarray:
     return frame.copy() if prepare is None else prepare(frame)
 
 
+def _spawned(
+    workers: int, initializer: Callable[..., None], initargs: tuple[Any, ...]
+) -> ProcessPoolExecutor:
+    """A pool of spawned workers, all started now (an executor starts one per task submitted
+    while none is idle), so that they import and unpickle while the first frames are planned."""
+    pool = ProcessPoolExecutor(
+        max_workers=workers,
+        mp_context=multiprocessing.get_context("spawn"),
+        initializer=initializer,
+        initargs=initargs,
+    )
+    for _ in range(workers):
+        pool.submit(int)
+    return pool
+
+
 def _start_segments(drawer: FrameDrawer, spec: SegmentSpec) -> None:
     _start(drawer, None)
     _WORKER["spec"] = spec
@@ -71,7 +87,7 @@ def _start_segments(drawer: FrameDrawer, spec: SegmentSpec) -> None:
 
 def _paint_segment(states: list[FrameState], start: int) -> list[Packet]:
     drawer = _WORKER["drawer"]
-    return encode_segment((to_i420(drawer.paint(s)) for s in states), start, _WORKER["spec"])
+    return encode_segment((drawer.paint(s) for s in states), start, _WORKER["spec"])
 
 
 class SegmentPool:
@@ -97,12 +113,7 @@ class SegmentPool:
         self._states: list[FrameState] = []
         self._start = 0
         self._pending: deque[tuple[int, Future[list[Packet]]]] = deque()
-        self._pool = ProcessPoolExecutor(
-            max_workers=workers,
-            mp_context=multiprocessing.get_context("spawn"),
-            initializer=_start_segments,
-            initargs=(drawer, spec),
-        )
+        self._pool = _spawned(workers, _start_segments, (drawer, spec))
 
     def submit(self, state: FrameState) -> Iterator[tuple[list[Packet], int]]:
         """Queue a planned frame; yields ``(packets, frames)`` of the segments done once the queue is full.
@@ -164,12 +175,7 @@ class FramePool:
     ) -> None:
         self.depth = 2 * workers + 2
         self._pending: deque[Future[np.ndarray]] = deque()
-        self._pool = ProcessPoolExecutor(
-            max_workers=workers,
-            mp_context=multiprocessing.get_context("spawn"),
-            initializer=_start,
-            initargs=(drawer, prepare),
-        )
+        self._pool = _spawned(workers, _start, (drawer, prepare))
 
     def submit(self, state: FrameState) -> Iterator[np.ndarray]:
         """Queue a planned frame; yields the frames that are done, once the queue is full, in order."""

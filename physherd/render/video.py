@@ -110,13 +110,36 @@ def to_i420(frame: np.ndarray) -> np.ndarray:
     """
     h, w = frame.shape[:2]
     out = cv2.cvtColor(frame, cv2.COLOR_BGR2YUV_I420)
+    flat, n = out.reshape(-1), h * w
+    shape = (h // 2, w // 2)
+    _write_chroma(frame, flat[n : n + n // 4].reshape(shape), flat[n + n // 4 :].reshape(shape))
+    return out
+
+
+def _write_chroma(frame: np.ndarray, cb: np.ndarray, cr: np.ndarray) -> None:
+    """:func:`to_i420`'s Cb (U) and Cr (V) planes of ``frame``, written into ``cb`` and ``cr``."""
+    h, w = frame.shape[:2]
     mean = cv2.resize(frame, (w // 2, h // 2), interpolation=cv2.INTER_AREA)
     full = cv2.cvtColor(mean, cv2.COLOR_BGR2YCrCb)
     ycc = cv2.convertScaleAbs(full, alpha=224.0 / 255.0, beta=128.0 * 31.0 / 255.0)
-    flat, n = out.reshape(-1), h * w
-    flat[n : n + n // 4] = ycc[..., 2].ravel()  # Cb (U) plane
-    flat[n + n // 4 :] = ycc[..., 1].ravel()  # Cr (V) plane
-    return out
+    np.copyto(cb, ycc[..., 2])
+    np.copyto(cr, ycc[..., 1])
+
+
+def _i420_frame(av: Any, frame: np.ndarray, scratch: np.ndarray) -> Any:
+    """:func:`to_i420` of a BGR frame written straight into a new ``yuv420p`` ``av.VideoFrame``.
+
+    ``scratch`` is a ``(3h/2, w)`` ``uint8`` buffer for OpenCV's conversion
+    (its luma is kept); the planes are filled in place, with no copy of the
+    whole picture in between.
+    """
+    h, w = frame.shape[:2]
+    vf = av.VideoFrame(w, h, "yuv420p")
+    y, cb, cr = (np.frombuffer(p, np.uint8).reshape(p.height, p.line_size)[:, : p.width] for p in vf.planes)
+    cv2.cvtColor(frame, cv2.COLOR_BGR2YUV_I420, dst=scratch)
+    np.copyto(y, scratch[:h])
+    _write_chroma(frame, cb, cr)
+    return vf
 
 
 def require_codec(codec: str) -> Any:
@@ -176,7 +199,9 @@ def encode_segment(frames: Iterable[np.ndarray], start: int, spec: SegmentSpec) 
     Parameters
     ----------
     frames : iterable of ndarray
-        The frames as :func:`to_i420` makes them, in order.
+        The BGR ``uint8`` frames, in order (each converted by :func:`to_i420`'s
+        rule straight into the encoder's picture; a frame may be overwritten
+        once the next one is asked for).
     start : int
         Index of the first frame in the video (its presentation time, in frames).
     spec : SegmentSpec
@@ -204,8 +229,10 @@ def encode_segment(frames: Iterable[np.ndarray], start: int, spec: SegmentSpec) 
     def keep(packets: Any) -> None:
         out.extend((bytes(p), int(p.pts) + start, int(p.dts) + start, bool(p.is_keyframe)) for p in packets)
 
-    for i, data in enumerate(frames):
-        vf = av.VideoFrame.from_ndarray(data, format="yuv420p")
+    w, h = spec.size
+    scratch = np.empty((h * 3 // 2, w), np.uint8)
+    for i, frame in enumerate(frames):
+        vf = _i420_frame(av, frame, scratch)
         vf.pts = i
         vf.time_base = cc.time_base
         keep(cc.encode(vf))
