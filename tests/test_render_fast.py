@@ -254,3 +254,54 @@ def test_a_painting_worker_imports_only_the_drawing_code(saved, tmp_path):
     assert out.stdout.strip() == ""
     assert np.array_equal(np.load(tmp_path / "frame.npy"), drawer.paint(state))
     assert drawer.panel_lines()[0].startswith(saved.scenario.herd.model)
+
+
+#: md5 of all the frames of ``saved`` per camera and size, as painted at a7fdaf5 (before the
+#: drawing was made cheaper): a regression test, pinned to the OpenCV build that made them.
+_A7FDAF5_FRAMES = {
+    ("follow", (480, 270)): "e19e520ef325b7a7389613062a491985",
+    ("follow", (1280, 720)): "8a9121861bcee2893dfcd28f9cef126b",
+    ("fit", (480, 270)): "a0ab8381e5744079940a8d66d31e8b06",
+    ("fit", (1280, 720)): "1f20ba675c6e901df23241d740cca2a5",
+}
+
+
+@pytest.mark.skipif(cv2.__version__ != "5.1.0", reason="hashes of OpenCV 5.1.0's drawing")
+@pytest.mark.parametrize("camera, size", sorted(_A7FDAF5_FRAMES))
+def test_frames_are_those_painted_before_the_faster_drawing(saved, camera, size):
+    import hashlib
+
+    settings = VideoSettings(speed=1.0, fps=10.0, size=size, trail=2.0, camera=camera)
+    sink = FrameList()
+    assert render_run(saved, sink, settings, workers=0) == 61
+    digest = hashlib.md5()
+    for frame in sink.frames:
+        digest.update(frame.tobytes())
+    assert digest.hexdigest() == _A7FDAF5_FRAMES[camera, size]
+
+
+@pytest.mark.parametrize("scale", [0.7, 3.3, 41.0])
+def test_the_grid_is_opencvs_lines(saved, scale):
+    # the grid is written as array rows and columns: the pixels of cv2.line's one-pixel lines
+    from physherd.render import style
+    from physherd.render.camera import Camera
+    from physherd.render.frame import FrameDrawer, nice_length
+
+    drawer = FrameDrawer(saved.scenario, saved.evader_models, VideoSettings(size=(854, 480)))
+    x0, y0, vw, vh = drawer.viewport
+    cam = Camera((3.25, -7.1), scale, drawer.viewport)
+    img = np.zeros((480, 854, 3), np.uint8)
+    drawer._draw_grid(cam, img)
+    ref = np.empty_like(img)
+    ref[:] = style.bgr(style.BACKGROUND)
+    lo, hi = cam.to_world(np.array([x0, y0 + vh])), cam.to_world(np.array([x0 + vw, y0]))
+    spacing = nice_length(80.0 * drawer.ui / scale)
+    xs = np.arange(np.ceil(lo[0] / spacing), np.floor(hi[0] / spacing) + 1) * spacing
+    ys = np.arange(np.ceil(lo[1] / spacing), np.floor(hi[1] / spacing) + 1) * spacing
+    grid = style.bgr(style.GRID)
+    for px in np.rint(cam.to_pixel(np.column_stack([xs, 0 * xs]))[:, 0]).astype(int).tolist():
+        cv2.line(ref, (px, y0), (px, y0 + vh - 1), grid, 1)
+    for py in np.rint(cam.to_pixel(np.column_stack([0 * ys, ys]))[:, 1]).astype(int).tolist():
+        cv2.line(ref, (x0, py), (x0 + vw - 1, py), grid, 1)
+    assert len(xs) > 2 and len(ys) > 2
+    assert np.array_equal(img[:, :vw], ref[:, :vw])

@@ -291,6 +291,8 @@ class FrameDrawer:
         self._background_for: Camera | None = None
         self._blank = np.empty((h, w, 3), np.uint8)
         self._blank[:] = _c(style.BACKGROUND)
+        self._grid_row = np.empty((w, 3), np.uint8)
+        self._grid_row[:] = _c(style.GRID)
         self._background = np.empty((h, w, 3), np.uint8)
         self._frame = np.empty((h, w, 3), np.uint8)
 
@@ -303,18 +305,7 @@ class FrameDrawer:
     # ---------------------------------------------------------------- static layers
     def _draw_background(self, cam: Camera, img: np.ndarray) -> None:
         x0, y0, vw, vh = cam.viewport
-        right = self.viewport[2]  # the panel is copied over the rest of the frame
-        np.copyto(img[:, :right], self._blank[:, :right])
-        lo = cam.to_world(np.array([x0, y0 + vh]))
-        hi = cam.to_world(np.array([x0 + vw, y0]))
-        spacing = nice_length(80.0 * self.ui / cam.scale)
-        xs = np.arange(math.ceil(lo[0] / spacing), math.floor(hi[0] / spacing) + 1) * spacing
-        ys = np.arange(math.ceil(lo[1] / spacing), math.floor(hi[1] / spacing) + 1) * spacing
-        grid = _c(style.GRID)
-        for px in np.rint(cam.to_pixel(np.column_stack([xs, np.zeros_like(xs)]))[:, 0]).astype(int).tolist():
-            cv2.line(img, (px, y0), (px, y0 + vh - 1), grid, 1)
-        for py in np.rint(cam.to_pixel(np.column_stack([np.zeros_like(ys), ys]))[:, 1]).astype(int).tolist():
-            cv2.line(img, (x0, py), (x0 + vw - 1, py), grid, 1)
+        self._draw_grid(cam, img)
         self._draw_walls(img, cam)
         # scale bar, bottom left of the scene
         length = nice_length(150.0 * self.ui / cam.scale)
@@ -334,6 +325,28 @@ class FrameDrawer:
         cv2.putText(img, label, org, _FONT, scale, _c(style.TEXT), self.thick, _AA)
         (tw, th), _ = cv2.getTextSize(label, _FONT, scale, self.thick)
         self.obstacles["scale"] = (ax - tick, ay - max(tick, th), org[0] + tw + tick, ay + tick + 2)
+
+    def _draw_grid(self, cam: Camera, img: np.ndarray) -> None:
+        """The blank scene with the metre grid: one-pixel lines at whole pixels, not anti-aliased.
+
+        The pixels of OpenCV's lines from the viewport's top to its bottom row
+        and from its left to its right column (which span the frame's height,
+        from column 0), set by array writes: one row holding the vertical
+        lines copied down the scene, then the horizontal lines' rows.
+        """
+        x0, y0, vw, vh = cam.viewport
+        right = self.viewport[2]  # the panel is copied over the rest of the frame
+        (lx, ly), (hx, hy) = cam.to_world(np.array([[x0, y0 + vh], [x0 + vw, y0]], dtype=float))
+        spacing = nice_length(80.0 * self.ui / cam.scale)
+        xs = np.arange(math.ceil(lx / spacing), math.floor(hx / spacing) + 1) * spacing
+        ys = np.arange(math.ceil(ly / spacing), math.floor(hy / spacing) + 1) * spacing
+        cx, cy = cam.center
+        px = np.rint(x0 + 0.5 * vw + (xs - cx) * cam.scale).astype(np.intp)
+        py = np.rint(y0 + 0.5 * vh - (ys - cy) * cam.scale).astype(np.intp)
+        row = self._blank[0, :right].copy()
+        row[px[(px >= 0) & (px < right)]] = self._grid_row[0]
+        img[:, :right] = row
+        img[py[(py >= 0) & (py < img.shape[0])], x0 : x0 + vw] = self._grid_row[:vw]
 
     def _draw_walls(self, img: np.ndarray, cam: Camera) -> None:
         """The walls and the arena, as thick as they are (at least 3 pixels)."""
