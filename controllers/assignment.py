@@ -15,17 +15,12 @@ evaders (a single point).
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, TypeVar
 
 import numpy as np
-from scipy.spatial import ConvexHull, QhullError
-
-try:  # the Qhull run that ConvexHull makes, without the facet arrays, area and volume it also builds
-    from scipy.spatial._qhull import _Qhull
-except ImportError:  # pragma: no cover - a scipy without it: ConvexHull itself
-    _Qhull = None
 
 from .kmeans import DEFAULT_KMEANS, KMEANS, kmeans
 from .registry import Registry
@@ -83,6 +78,19 @@ class Assignment:
     controlled: np.ndarray
 
 
+@functools.cache
+def _scipy_hull() -> tuple[Any, type[Exception], Any]:
+    """scipy's ``ConvexHull``, ``QhullError`` and the ``_Qhull`` run ConvexHull makes (None if
+    absent), imported at the first hull: importing the controllers loads no scipy."""
+    from scipy.spatial import ConvexHull, QhullError
+
+    try:  # the Qhull run that ConvexHull makes, without the facet arrays, area and volume it also builds
+        from scipy.spatial._qhull import _Qhull
+    except ImportError:  # pragma: no cover - a scipy without it: ConvexHull itself
+        _Qhull = None
+    return ConvexHull, QhullError, _Qhull
+
+
 def qhull_vertices_2d(x: np.ndarray) -> np.ndarray:
     """``scipy.spatial.ConvexHull(x).vertices`` of 2-D points, at a third less cost.
 
@@ -101,9 +109,10 @@ def qhull_vertices_2d(x: np.ndarray) -> np.ndarray:
     QhullError
         For degenerate input, as ConvexHull does.
     """
-    if _Qhull is None:  # pragma: no cover
-        return np.asarray(ConvexHull(x).vertices)
-    q = _Qhull(b"i", np.ascontiguousarray(x, dtype=np.double), b"", required_options=b"Qt")
+    hull, _, run = _scipy_hull()
+    if run is None:  # pragma: no cover
+        return np.asarray(hull(x).vertices)
+    q = run(b"i", np.ascontiguousarray(x, dtype=np.double), b"", required_options=b"Qt")
     try:
         q.triangulate()
         return np.asarray(q.get_extremes_2d())
@@ -121,7 +130,7 @@ def convex_hull_vertices(x: np.ndarray) -> np.ndarray:
     if m >= 3:
         try:
             return np.asarray(qhull_vertices_2d(x), dtype=np.intp)
-        except (QhullError, ValueError):
+        except (_scipy_hull()[1], ValueError):
             pass
     if m == 1:
         return np.zeros(1, dtype=np.intp)

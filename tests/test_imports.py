@@ -105,3 +105,21 @@ def test_the_cycle_check_finds_a_cycle():
     graph["physherd.errors"] = graph["physherd.errors"] | {"physherd.scenario"}  # a cycle through scenario
     with pytest.raises(graphlib.CycleError):
         list(graphlib.TopologicalSorter(graph).static_order())
+
+
+def test_rendering_a_saved_run_loads_no_scipy(tmp_path):
+    # the models, the controllers and the worlds are registered without scipy (a hull and a k-d
+    # tree import it where they are built), so `physherd render` starts without it
+    from physherd.runner import run_to_folder
+    from physherd.scenario import Scenario
+
+    run_to_folder(Scenario().replace({"duration": 0.2, "backend": "kinematic"}), tmp_path)
+    code = (
+        "import sys\n"
+        "from physherd.cli import main\n"
+        f"assert main(['render', {str(tmp_path)!r}, '--stills', {str(tmp_path / 's')!r}, '--at', '0.5']) == 0\n"
+        "print(sorted(m for m in sys.modules if m.startswith('scipy')))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert (tmp_path / "s_050.png").is_file()
+    assert out.stdout.strip().splitlines()[-1] == "[]"

@@ -61,7 +61,6 @@ from dataclasses import dataclass, fields
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from controllers.geometry import random_unit_vectors, unit_rows
 from controllers.registry import Parameter
@@ -70,6 +69,8 @@ from ..registry import EVADER_MODELS, register_evader_model
 from .base import HerderRepulsion, WholeHerd
 
 if TYPE_CHECKING:
+    from scipy.spatial import cKDTree  # imported where a tree is built: importing the models loads no scipy
+
     from ..scenario import HerdSpec
 
 __all__ = [
@@ -105,7 +106,10 @@ def neighbour_repulsion(x: np.ndarray, r_a: float, tree: cKDTree | None = None) 
     ndarray, shape (m, 2)
         Unit vectors (zero rows for agents with no neighbour within r_a).
     """
-    tree = cKDTree(x) if tree is None else tree
+    if tree is None:
+        from scipy.spatial import cKDTree
+
+        tree = cKDTree(x)
     pairs = tree.query_pairs(r_a, output_type="ndarray")
     acc = np.zeros_like(x)
     if len(pairs):
@@ -130,7 +134,10 @@ def local_centre_attraction(x: np.ndarray, n: int, tree: cKDTree | None = None) 
     k = min(int(n), m - 1)
     if k < 1:
         return np.zeros_like(x)
-    tree = cKDTree(x) if tree is None else tree
+    if tree is None:
+        from scipy.spatial import cKDTree
+
+        tree = cKDTree(x)
     _, idx = tree.query(x, k=k + 1)
     idx = idx.reshape(m, k + 1)
     # drop each agent itself (the nearest point, or a tie at distance zero)
@@ -232,6 +239,8 @@ def strombom_heading(
         New unit headings (the old one where an agent does not move).
     moving : ndarray of bool, shape (m,)
     """
+    from scipy.spatial import cKDTree
+
     m = len(x)
     tree = cKDTree(x)
     ra = neighbour_repulsion(x, p.r_a, tree)
