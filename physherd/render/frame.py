@@ -19,6 +19,7 @@ grid, scale bar and legend are drawn once and copied into each frame.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -160,6 +161,25 @@ def nice_length(target: float) -> float:
         if f * 10.0**e <= target:
             return f * 10.0**e
     return 10.0**e
+
+
+@functools.lru_cache(maxsize=512)
+def _text_size(text: str, scale: float, thickness: int) -> tuple[tuple[int, int], int]:
+    """``cv2.getTextSize`` in the frames' font, remembered: most lines are the same frame to frame."""
+    (w, h), base = cv2.getTextSize(text, _FONT, scale, thickness)
+    return (w, h), base
+
+
+@functools.lru_cache(maxsize=64)
+def _cluster_bgr(label: int) -> tuple[int, int, int]:
+    """The BGR colour of cluster ``label`` (:func:`~physherd.render.style.cluster_colour`)."""
+    return style.bgr(style.cluster_colour(label))
+
+
+def _fixed(points: np.ndarray) -> list[tuple[int, int]]:
+    """Pixel points ``(k, 2)`` in OpenCV's fixed point (``SUBPIXEL_BITS``), rounded as ``_fx`` rounds one."""
+    q = np.rint(np.asarray(points, dtype=np.float64) * _ONE).astype(np.int64).tolist()
+    return [(x, y) for x, y in q]
 
 
 def _c(colour: tuple[int, int, int]) -> tuple[int, int, int]:
@@ -323,7 +343,7 @@ class FrameDrawer:
         scale = max(self.font, 0.45)
         org = (int(ax + bar + 8 * self.ui), int(ay + 5 * self.ui))
         cv2.putText(img, label, org, _FONT, scale, _c(style.TEXT), self.thick, _AA)
-        (tw, th), _ = cv2.getTextSize(label, _FONT, scale, self.thick)
+        (tw, th), _ = _text_size(label, scale, self.thick)
         self.obstacles["scale"] = (ax - tick, ay - max(tick, th), org[0] + tw + tick, ay + tick + 2)
 
     def _draw_grid(self, cam: Camera, img: np.ndarray) -> None:
@@ -512,7 +532,7 @@ class FrameDrawer:
         """One line of panel text, shrunk if needed to fit the panel's width."""
         scale = self.font
         room = img.shape[1] - x - 6 * self.tu
-        width = cv2.getTextSize(text, _FONT, scale, self.thick)[0][0]
+        width = _text_size(text, scale, self.thick)[0][0]
         if width > room > 0:
             scale *= room / width
         cv2.putText(img, text, (int(x), int(y)), _FONT, scale, _c(style.TEXT), self.thick, _AA)
@@ -780,19 +800,13 @@ class FrameDrawer:
                 _AA,
                 _SHIFT,
             )
-        ev = cam.to_pixel(inst.evaders)
         centres = cam.to_pixel(inst.centres)
-        for j, label in zip(inst.hull.tolist(), inst.labels.tolist(), strict=True):
-            if label < len(centres):
-                cv2.line(
-                    img,
-                    self._fx(centres[label]),
-                    self._fx(ev[j]),
-                    _c(style.cluster_colour(label)),
-                    1,
-                    _AA,
-                    _SHIFT,
-                )
+        labels = np.asarray(inst.labels, dtype=np.intp)
+        linked = labels < len(centres)
+        ends = cam.to_pixel(inst.evaders[np.asarray(inst.hull, dtype=np.intp)[linked]])
+        labels = labels[linked]
+        for a, b, label in zip(_fixed(centres[labels]), _fixed(ends), labels.tolist(), strict=True):
+            cv2.line(img, a, b, _cluster_bgr(label), 1, _AA, _SHIFT)
 
     def _evader_radius(self, cam: Camera) -> float:
         """Evader disc radius [pixels]: its true size when that is larger than the symbol."""
@@ -899,7 +913,7 @@ class FrameDrawer:
         self._edge_arrow(img, p, direction, colour)
         d = direction / max(float(np.linalg.norm(direction)), 1e-12)
         scale = max(self.font, 0.4)
-        (tw, th), base = cv2.getTextSize(label, _FONT, scale, self.thick)
+        (tw, th), base = _text_size(label, scale, self.thick)
         x0, y0, vw, vh = self.viewport
         obstacles = [*self.obstacles.values(), *self.label_boxes]
         if self._inset_on and self._inset is not None:
