@@ -1,7 +1,7 @@
 """Dynamic assignment of the evaders to control (Eqs. 11-13, Algorithm 1).
 
-Each control period: the convex hull of the herd (Eq. 11, Quickhull via
-:class:`scipy.spatial.ConvexHull`), KMeans with ``p = min(|C|, n)`` clusters
+Each control period: the convex hull of the herd (Eq. 11, Quickhull: the
+run of :class:`scipy.spatial.ConvexHull`, :mod:`controllers.qhull`), KMeans with ``p = min(|C|, n)`` clusters
 over the hull vertices C (Eq. 12, scikit-learn's KMeans algorithm,
 :mod:`controllers.kmeans`), each
 vertex in its nearest centre's cluster, and per cluster the vertex furthest
@@ -20,14 +20,9 @@ from dataclasses import dataclass
 from typing import Any, TypeVar
 
 import numpy as np
-from scipy.spatial import ConvexHull, QhullError
-
-try:  # the Qhull run that ConvexHull makes, without the facet arrays, area and volume it also builds
-    from scipy.spatial._qhull import _Qhull
-except ImportError:  # pragma: no cover - a scipy without it: ConvexHull itself
-    _Qhull = None
 
 from .kmeans import DEFAULT_KMEANS, KMEANS, kmeans
+from .qhull import qhull_module
 from .registry import Registry
 
 __all__ = [
@@ -101,9 +96,7 @@ def qhull_vertices_2d(x: np.ndarray) -> np.ndarray:
     QhullError
         For degenerate input, as ConvexHull does.
     """
-    if _Qhull is None:  # pragma: no cover
-        return np.asarray(ConvexHull(x).vertices)
-    q = _Qhull(b"i", np.ascontiguousarray(x, dtype=np.double), b"", required_options=b"Qt")
+    q = qhull_module()._Qhull(b"i", np.ascontiguousarray(x, dtype=np.double), b"", required_options=b"Qt")
     try:
         q.triangulate()
         return np.asarray(q.get_extremes_2d())
@@ -121,7 +114,7 @@ def convex_hull_vertices(x: np.ndarray) -> np.ndarray:
     if m >= 3:
         try:
             return np.asarray(qhull_vertices_2d(x), dtype=np.intp)
-        except (QhullError, ValueError):
+        except (qhull_module().QhullError, ValueError):
             pass
     if m == 1:
         return np.zeros(1, dtype=np.intp)

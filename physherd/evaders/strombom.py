@@ -61,7 +61,6 @@ from dataclasses import dataclass, fields
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from controllers.geometry import random_unit_vectors, unit_rows
 from controllers.registry import Parameter
@@ -70,6 +69,8 @@ from ..registry import EVADER_MODELS, register_evader_model
 from .base import HerderRepulsion, WholeHerd
 
 if TYPE_CHECKING:
+    from scipy.spatial import cKDTree
+
     from ..scenario import HerdSpec
 
 __all__ = [
@@ -86,6 +87,13 @@ __all__ = [
 
 #: Model id of Strömbom agents in a herd's ``model_ids`` (0 Inverse, 1 Exponential).
 STROMBOM_MODEL_ID = 2
+
+
+def _kdtree(x: np.ndarray) -> cKDTree:
+    """SciPy's k-d tree of the points ``x`` (``scipy.spatial`` is imported on first use)."""
+    from scipy.spatial import cKDTree
+
+    return cKDTree(x)
 
 
 def neighbour_repulsion(x: np.ndarray, r_a: float, tree: cKDTree | None = None) -> np.ndarray:
@@ -105,7 +113,7 @@ def neighbour_repulsion(x: np.ndarray, r_a: float, tree: cKDTree | None = None) 
     ndarray, shape (m, 2)
         Unit vectors (zero rows for agents with no neighbour within r_a).
     """
-    tree = cKDTree(x) if tree is None else tree
+    tree = _kdtree(x) if tree is None else tree
     pairs = tree.query_pairs(r_a, output_type="ndarray")
     acc = np.zeros_like(x)
     if len(pairs):
@@ -130,7 +138,7 @@ def local_centre_attraction(x: np.ndarray, n: int, tree: cKDTree | None = None) 
     k = min(int(n), m - 1)
     if k < 1:
         return np.zeros_like(x)
-    tree = cKDTree(x) if tree is None else tree
+    tree = _kdtree(x) if tree is None else tree
     _, idx = tree.query(x, k=k + 1)
     idx = idx.reshape(m, k + 1)
     # drop each agent itself (the nearest point, or a tie at distance zero)
@@ -233,7 +241,7 @@ def strombom_heading(
     moving : ndarray of bool, shape (m,)
     """
     m = len(x)
-    tree = cKDTree(x)
+    tree = _kdtree(x)
     ra = neighbour_repulsion(x, p.r_a, tree)
     cc = local_centre_attraction(x, p.neighbours, tree)
     rs, near = herder_repulsion_unit(x, u, p.r_s)
