@@ -69,7 +69,7 @@ from ..registry import EVADER_MODELS, register_evader_model
 from .base import HerderRepulsion, WholeHerd
 
 if TYPE_CHECKING:
-    from scipy.spatial import cKDTree  # imported where a tree is built: importing the models loads no scipy
+    from scipy.spatial import cKDTree
 
     from ..scenario import HerdSpec
 
@@ -89,6 +89,13 @@ __all__ = [
 STROMBOM_MODEL_ID = 2
 
 
+def _kdtree(x: np.ndarray) -> cKDTree:
+    """SciPy's k-d tree of the points ``x`` (``scipy.spatial`` is imported on first use)."""
+    from scipy.spatial import cKDTree
+
+    return cKDTree(x)
+
+
 def neighbour_repulsion(x: np.ndarray, r_a: float, tree: cKDTree | None = None) -> np.ndarray:
     """``R^a_i``: normalised ``sum_{j: |x_i - x_j| < r_a} (x_i - x_j) / |x_i - x_j|``.
 
@@ -106,10 +113,7 @@ def neighbour_repulsion(x: np.ndarray, r_a: float, tree: cKDTree | None = None) 
     ndarray, shape (m, 2)
         Unit vectors (zero rows for agents with no neighbour within r_a).
     """
-    if tree is None:
-        from scipy.spatial import cKDTree
-
-        tree = cKDTree(x)
+    tree = _kdtree(x) if tree is None else tree
     pairs = tree.query_pairs(r_a, output_type="ndarray")
     acc = np.zeros_like(x)
     if len(pairs):
@@ -134,10 +138,7 @@ def local_centre_attraction(x: np.ndarray, n: int, tree: cKDTree | None = None) 
     k = min(int(n), m - 1)
     if k < 1:
         return np.zeros_like(x)
-    if tree is None:
-        from scipy.spatial import cKDTree
-
-        tree = cKDTree(x)
+    tree = _kdtree(x) if tree is None else tree
     _, idx = tree.query(x, k=k + 1)
     idx = idx.reshape(m, k + 1)
     # drop each agent itself (the nearest point, or a tie at distance zero)
@@ -239,10 +240,8 @@ def strombom_heading(
         New unit headings (the old one where an agent does not move).
     moving : ndarray of bool, shape (m,)
     """
-    from scipy.spatial import cKDTree
-
     m = len(x)
-    tree = cKDTree(x)
+    tree = _kdtree(x)
     ra = neighbour_repulsion(x, p.r_a, tree)
     cc = local_centre_attraction(x, p.neighbours, tree)
     rs, near = herder_repulsion_unit(x, u, p.r_s)
