@@ -72,7 +72,8 @@ class History:
         self.heading_window = heading_window
         self._recent: deque[tuple[float, np.ndarray]] = deque()
         self._path: list[np.ndarray] = []
-        self.heading: np.ndarray | None = None
+        self._heading: np.ndarray | None = None
+        self._angles: np.ndarray | None = None
         self.spec = scenario.metrics
         self.window = scenario.metrics_window
         self._mu = np.zeros(2)
@@ -86,14 +87,17 @@ class History:
         while self._recent[0][0] < inst.t - self.heading_window - 1e-9:
             self._recent.popleft()
         if inst.heading is not None:
-            self.heading = np.column_stack([np.cos(inst.heading), np.sin(inst.heading)])
+            self._angles = inst.heading  # made unit vectors only when a frame asks (``heading``)
         else:
             step = inst.herders - self._recent[0][1]
             norm = np.linalg.norm(step, axis=1)
             moved = norm > 1e-6
-            if self.heading is None:
-                self.heading = np.full_like(step, np.nan)
-            self.heading[moved] = step[moved] / norm[moved, None]
+            heading = self.heading
+            self._angles = None
+            if heading is None:
+                heading = np.full_like(step, np.nan)
+            heading[moved] = step[moved] / norm[moved, None]
+            self._heading = heading
         self._latest = inst
         self._latest_stored = not self._times or inst.t >= self._times[-1] + self.trail_step - 1e-9
         if self._latest_stored:
@@ -109,6 +113,13 @@ class History:
         if t0 - 1e-9 <= inst.t <= t1 + 1e-9:
             self._mu += inst.evaders.mean(axis=0) - inst.reference
             self._count += 1
+
+    @property
+    def heading(self) -> np.ndarray | None:
+        """Unit heading of each herder, shape (n, 2) (NaN before it first moves), or None."""
+        if self._angles is not None:
+            return np.column_stack([np.cos(self._angles), np.sin(self._angles)])
+        return self._heading
 
     @property
     def error(self) -> float:
