@@ -142,27 +142,38 @@ class SavedRun:
         self.t = np.asarray(arrays["t"], dtype=np.float64)
         self.evader_models = np.asarray(arrays["evader_models"], dtype=np.intp)
         self.complete = bool(arrays["complete"]) if "complete" in arrays else True
-        self._offsets = np.asarray(arrays["hull_offsets"])
+        self._offsets = np.asarray(arrays["hull_offsets"]).tolist()
+        # each array in the form an Instant holds, once, so that an instant is a few views
+        as64 = {
+            k: np.asarray(arrays[k], dtype=np.float64) for k in ("evaders", "herders", "reference", "centres")
+        }
+        self._f64 = as64
+        self._hull = np.asarray(arrays["hull_vertices"]).astype(np.intp)
+        self._labels = np.asarray(arrays["hull_labels"]).astype(np.intp)
+        self._controlled = np.asarray(arrays["controlled"])
+        self._heading = (
+            np.asarray(arrays["herder_heading"], dtype=np.float64) if "herder_heading" in arrays else None
+        )
 
     def __len__(self) -> int:
         return len(self.t)
 
     def instant(self, k: int) -> Instant:
         """Recorded instant ``k`` (0-based)."""
-        a = self.arrays
-        lo, hi = int(self._offsets[k]), int(self._offsets[k + 1])
-        controlled = np.asarray(a["controlled"][k])
-        centres = np.asarray(a["centres"][k], dtype=np.float64)
+        a = self._f64
+        lo, hi = self._offsets[k], self._offsets[k + 1]
+        controlled = self._controlled[k]
+        centres = a["centres"][k]
         return Instant(
             t=float(self.t[k]),
-            evaders=np.asarray(a["evaders"][k], dtype=np.float64),
-            herders=np.asarray(a["herders"][k], dtype=np.float64),
-            reference=np.asarray(a["reference"][k], dtype=np.float64),
-            hull=np.asarray(a["hull_vertices"][lo:hi]).astype(np.intp),
-            labels=np.asarray(a["hull_labels"][lo:hi]).astype(np.intp),
+            evaders=a["evaders"][k],
+            herders=a["herders"][k],
+            reference=a["reference"][k],
+            hull=self._hull[lo:hi].copy(),
+            labels=self._labels[lo:hi].copy(),
             centres=centres[np.isfinite(centres[:, 0])],
             controlled=controlled[controlled >= 0].astype(np.intp),
-            heading=(np.asarray(a["herder_heading"][k], dtype=np.float64) if "herder_heading" in a else None),
+            heading=None if self._heading is None else self._heading[k],
         )
 
     def nearest(self, t: float) -> int:
