@@ -107,6 +107,26 @@ def test_i420_keeps_the_colour_of_a_thin_line():
     assert back[51, 100, 2] > back[51, 100, 0] + 30  # still red after the round trip
 
 
+@pytest.mark.parametrize("w, h", [(320, 180), (854, 480)])
+def test_encoder_pictures_are_to_i420(w, h):
+    # the segments' pictures are converted straight into the encoder's planes (padded rows at
+    # 854 px); they hold to_i420's bytes
+    av = pytest.importorskip("av")
+    from physherd.render.video import _i420_frame
+
+    rng = np.random.default_rng(0)
+    frame = rng.integers(0, 256, (h, w, 3), dtype=np.uint8)
+    frame[h // 3, :] = (40, 39, 214)
+    flat, n = to_i420(frame).reshape(-1), h * w
+    vf = _i420_frame(av, frame, np.empty((h * 3 // 2, w), np.uint8))
+    assert vf.planes[1].line_size > w // 2 or w == 320  # the padded case is exercised
+    planes = [flat[:n].reshape(h, w), flat[n : n + n // 4].reshape(h // 2, w // 2)]
+    planes.append(flat[n + n // 4 :].reshape(h // 2, w // 2))
+    for plane, want in zip(vf.planes, planes, strict=True):
+        got = np.frombuffer(plane, np.uint8).reshape(plane.height, plane.line_size)[:, : plane.width]
+        assert np.array_equal(got, want)
+
+
 def test_presets_are_checked():
     with pytest.raises(ConfigError, match="--preset"):
         VideoSettings(preset="placebo")
@@ -175,7 +195,7 @@ def test_a_video_takes_frames_or_segments_not_both(tmp_path):
     frame = np.zeros((180, 320, 3), np.uint8)
     video.write(frame)
     with pytest.raises(RuntimeError, match="frames or segments"):
-        video.write_segment(encode_segment([to_i420(frame)], 1, video.segments), 1)
+        video.write_segment(encode_segment([frame], 1, video.segments), 1)
     video.abort()
 
 
@@ -234,3 +254,54 @@ def test_a_painting_worker_imports_only_the_drawing_code(saved, tmp_path):
     assert out.stdout.strip() == ""
     assert np.array_equal(np.load(tmp_path / "frame.npy"), drawer.paint(state))
     assert drawer.panel_lines()[0].startswith(saved.scenario.herd.model)
+
+
+#: md5 of all the frames of ``saved`` per camera and size, as painted at a7fdaf5 (before the
+#: drawing was made cheaper): a regression test, pinned to the OpenCV build that made them.
+_A7FDAF5_FRAMES = {
+    ("follow", (480, 270)): "e19e520ef325b7a7389613062a491985",
+    ("follow", (1280, 720)): "8a9121861bcee2893dfcd28f9cef126b",
+    ("fit", (480, 270)): "a0ab8381e5744079940a8d66d31e8b06",
+    ("fit", (1280, 720)): "1f20ba675c6e901df23241d740cca2a5",
+}
+
+
+@pytest.mark.skipif(cv2.__version__ != "5.1.0", reason="hashes of OpenCV 5.1.0's drawing")
+@pytest.mark.parametrize("camera, size", sorted(_A7FDAF5_FRAMES))
+def test_frames_are_those_painted_before_the_faster_drawing(saved, camera, size):
+    import hashlib
+
+    settings = VideoSettings(speed=1.0, fps=10.0, size=size, trail=2.0, camera=camera)
+    sink = FrameList()
+    assert render_run(saved, sink, settings, workers=0) == 61
+    digest = hashlib.md5()
+    for frame in sink.frames:
+        digest.update(frame.tobytes())
+    assert digest.hexdigest() == _A7FDAF5_FRAMES[camera, size]
+
+
+@pytest.mark.parametrize("scale", [0.7, 3.3, 41.0])
+def test_the_grid_is_opencvs_lines(saved, scale):
+    # the grid is written as array rows and columns: the pixels of cv2.line's one-pixel lines
+    from physherd.render import style
+    from physherd.render.camera import Camera
+    from physherd.render.frame import FrameDrawer, nice_length
+
+    drawer = FrameDrawer(saved.scenario, saved.evader_models, VideoSettings(size=(854, 480)))
+    x0, y0, vw, vh = drawer.viewport
+    cam = Camera((3.25, -7.1), scale, drawer.viewport)
+    img = np.zeros((480, 854, 3), np.uint8)
+    drawer._draw_grid(cam, img)
+    ref = np.empty_like(img)
+    ref[:] = style.bgr(style.BACKGROUND)
+    lo, hi = cam.to_world(np.array([x0, y0 + vh])), cam.to_world(np.array([x0 + vw, y0]))
+    spacing = nice_length(80.0 * drawer.ui / scale)
+    xs = np.arange(np.ceil(lo[0] / spacing), np.floor(hi[0] / spacing) + 1) * spacing
+    ys = np.arange(np.ceil(lo[1] / spacing), np.floor(hi[1] / spacing) + 1) * spacing
+    grid = style.bgr(style.GRID)
+    for px in np.rint(cam.to_pixel(np.column_stack([xs, 0 * xs]))[:, 0]).astype(int).tolist():
+        cv2.line(ref, (px, y0), (px, y0 + vh - 1), grid, 1)
+    for py in np.rint(cam.to_pixel(np.column_stack([0 * ys, ys]))[:, 1]).astype(int).tolist():
+        cv2.line(ref, (x0, py), (x0 + vw - 1, py), grid, 1)
+    assert len(xs) > 2 and len(ys) > 2
+    assert np.array_equal(img[:, :vw], ref[:, :vw])

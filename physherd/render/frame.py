@@ -19,6 +19,7 @@ grid, scale bar and legend are drawn once and copied into each frame.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -162,6 +163,25 @@ def nice_length(target: float) -> float:
     return 10.0**e
 
 
+@functools.lru_cache(maxsize=512)
+def _text_size(text: str, scale: float, thickness: int) -> tuple[tuple[int, int], int]:
+    """``cv2.getTextSize`` in the frames' font, remembered: most lines are the same frame to frame."""
+    (w, h), base = cv2.getTextSize(text, _FONT, scale, thickness)
+    return (w, h), base
+
+
+@functools.lru_cache(maxsize=64)
+def _cluster_bgr(label: int) -> tuple[int, int, int]:
+    """The BGR colour of cluster ``label`` (:func:`~physherd.render.style.cluster_colour`)."""
+    return style.bgr(style.cluster_colour(label))
+
+
+def _fixed(points: np.ndarray) -> list[tuple[int, int]]:
+    """Pixel points ``(k, 2)`` in OpenCV's fixed point (``SUBPIXEL_BITS``), rounded as ``_fx`` rounds one."""
+    q = np.rint(np.asarray(points, dtype=np.float64) * _ONE).astype(np.int64).tolist()
+    return [(x, y) for x, y in q]
+
+
 def _c(colour: tuple[int, int, int]) -> tuple[int, int, int]:
     return style.bgr(colour)
 
@@ -291,6 +311,8 @@ class FrameDrawer:
         self._background_for: Camera | None = None
         self._blank = np.empty((h, w, 3), np.uint8)
         self._blank[:] = _c(style.BACKGROUND)
+        self._grid_row = np.empty((w, 3), np.uint8)
+        self._grid_row[:] = _c(style.GRID)
         self._background = np.empty((h, w, 3), np.uint8)
         self._frame = np.empty((h, w, 3), np.uint8)
 
@@ -303,18 +325,7 @@ class FrameDrawer:
     # ---------------------------------------------------------------- static layers
     def _draw_background(self, cam: Camera, img: np.ndarray) -> None:
         x0, y0, vw, vh = cam.viewport
-        right = self.viewport[2]  # the panel is copied over the rest of the frame
-        np.copyto(img[:, :right], self._blank[:, :right])
-        lo = cam.to_world(np.array([x0, y0 + vh]))
-        hi = cam.to_world(np.array([x0 + vw, y0]))
-        spacing = nice_length(80.0 * self.ui / cam.scale)
-        xs = np.arange(math.ceil(lo[0] / spacing), math.floor(hi[0] / spacing) + 1) * spacing
-        ys = np.arange(math.ceil(lo[1] / spacing), math.floor(hi[1] / spacing) + 1) * spacing
-        grid = _c(style.GRID)
-        for px in np.rint(cam.to_pixel(np.column_stack([xs, np.zeros_like(xs)]))[:, 0]).astype(int).tolist():
-            cv2.line(img, (px, y0), (px, y0 + vh - 1), grid, 1)
-        for py in np.rint(cam.to_pixel(np.column_stack([np.zeros_like(ys), ys]))[:, 1]).astype(int).tolist():
-            cv2.line(img, (x0, py), (x0 + vw - 1, py), grid, 1)
+        self._draw_grid(cam, img)
         self._draw_walls(img, cam)
         # scale bar, bottom left of the scene
         length = nice_length(150.0 * self.ui / cam.scale)
@@ -332,8 +343,30 @@ class FrameDrawer:
         scale = max(self.font, 0.45)
         org = (int(ax + bar + 8 * self.ui), int(ay + 5 * self.ui))
         cv2.putText(img, label, org, _FONT, scale, _c(style.TEXT), self.thick, _AA)
-        (tw, th), _ = cv2.getTextSize(label, _FONT, scale, self.thick)
+        (tw, th), _ = _text_size(label, scale, self.thick)
         self.obstacles["scale"] = (ax - tick, ay - max(tick, th), org[0] + tw + tick, ay + tick + 2)
+
+    def _draw_grid(self, cam: Camera, img: np.ndarray) -> None:
+        """The blank scene with the metre grid: one-pixel lines at whole pixels, not anti-aliased.
+
+        The pixels of OpenCV's lines from the viewport's top to its bottom row
+        and from its left to its right column (which span the frame's height,
+        from column 0), set by array writes: one row holding the vertical
+        lines copied down the scene, then the horizontal lines' rows.
+        """
+        x0, y0, vw, vh = cam.viewport
+        right = self.viewport[2]  # the panel is copied over the rest of the frame
+        (lx, ly), (hx, hy) = cam.to_world(np.array([[x0, y0 + vh], [x0 + vw, y0]], dtype=float))
+        spacing = nice_length(80.0 * self.ui / cam.scale)
+        xs = np.arange(math.ceil(lx / spacing), math.floor(hx / spacing) + 1) * spacing
+        ys = np.arange(math.ceil(ly / spacing), math.floor(hy / spacing) + 1) * spacing
+        cx, cy = cam.center
+        px = np.rint(x0 + 0.5 * vw + (xs - cx) * cam.scale).astype(np.intp)
+        py = np.rint(y0 + 0.5 * vh - (ys - cy) * cam.scale).astype(np.intp)
+        row = self._blank[0, :right].copy()
+        row[px[(px >= 0) & (px < right)]] = self._grid_row[0]
+        img[:, :right] = row
+        img[py[(py >= 0) & (py < img.shape[0])], x0 : x0 + vw] = self._grid_row[:vw]
 
     def _draw_walls(self, img: np.ndarray, cam: Camera) -> None:
         """The walls and the arena, as thick as they are (at least 3 pixels)."""
@@ -499,7 +532,7 @@ class FrameDrawer:
         """One line of panel text, shrunk if needed to fit the panel's width."""
         scale = self.font
         room = img.shape[1] - x - 6 * self.tu
-        width = cv2.getTextSize(text, _FONT, scale, self.thick)[0][0]
+        width = _text_size(text, scale, self.thick)[0][0]
         if width > room > 0:
             scale *= room / width
         cv2.putText(img, text, (int(x), int(y)), _FONT, scale, _c(style.TEXT), self.thick, _AA)
@@ -767,19 +800,13 @@ class FrameDrawer:
                 _AA,
                 _SHIFT,
             )
-        ev = cam.to_pixel(inst.evaders)
         centres = cam.to_pixel(inst.centres)
-        for j, label in zip(inst.hull.tolist(), inst.labels.tolist(), strict=True):
-            if label < len(centres):
-                cv2.line(
-                    img,
-                    self._fx(centres[label]),
-                    self._fx(ev[j]),
-                    _c(style.cluster_colour(label)),
-                    1,
-                    _AA,
-                    _SHIFT,
-                )
+        labels = np.asarray(inst.labels, dtype=np.intp)
+        linked = labels < len(centres)
+        ends = cam.to_pixel(inst.evaders[np.asarray(inst.hull, dtype=np.intp)[linked]])
+        labels = labels[linked]
+        for a, b, label in zip(_fixed(centres[labels]), _fixed(ends), labels.tolist(), strict=True):
+            cv2.line(img, a, b, _cluster_bgr(label), 1, _AA, _SHIFT)
 
     def _evader_radius(self, cam: Camera) -> float:
         """Evader disc radius [pixels]: its true size when that is larger than the symbol."""
@@ -886,7 +913,7 @@ class FrameDrawer:
         self._edge_arrow(img, p, direction, colour)
         d = direction / max(float(np.linalg.norm(direction)), 1e-12)
         scale = max(self.font, 0.4)
-        (tw, th), base = cv2.getTextSize(label, _FONT, scale, self.thick)
+        (tw, th), base = _text_size(label, scale, self.thick)
         x0, y0, vw, vh = self.viewport
         obstacles = [*self.obstacles.values(), *self.label_boxes]
         if self._inset_on and self._inset is not None:
