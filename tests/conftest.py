@@ -31,3 +31,18 @@ def packed_run(tmp_path_factory):
     s = Scenario().replace({"herd.count": 50, "herders.count": 4, "duration": 60.0, "backend": "kinematic"})
     run_to_folder(s, out, record_every=5)
     return load_run(out)
+
+
+@pytest.fixture
+def kmeans_calls(monkeypatch):
+    """A KMeans registered as ``"probe"`` for the test: Lloyd's, recording (points, k, n_init) per call."""
+    from controllers.kmeans import KMEANS, lloyd_kmeans
+
+    calls = []
+
+    def probe(pts, k, n_init, seed):
+        calls.append((len(pts), k, n_init))
+        return lloyd_kmeans(pts, k, n_init, seed)
+
+    monkeypatch.setitem(KMEANS._entries, "probe", probe)
+    return calls

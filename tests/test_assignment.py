@@ -112,17 +112,10 @@ def test_collinear_herds_off_the_origin_give_their_two_extremes(x):
     assert sorted(convex_hull_vertices(x)) == [0, 2]
 
 
-def test_the_assignment_calls_the_kmeans_it_is_given_with_its_restarts(monkeypatch):
-    from controllers.kmeans import KMEANS, lloyd_kmeans
+def test_the_assignment_calls_the_kmeans_it_is_given_with_its_restarts(kmeans_calls):
     from physherd import Scenario
 
-    calls = []
-
-    def probe(pts, k, n_init, seed):
-        calls.append((len(pts), k, n_init))
-        return lloyd_kmeans(pts, k, n_init, seed)
-
-    monkeypatch.setitem(KMEANS._entries, "probe", probe)
+    calls = kmeans_calls
     x = np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0], [5.0, 5.0]])  # 4 hull vertices
     DynamicAssignment(2, n_init=3, kmeans="probe").assign(x, np.random.default_rng(0))
     assert calls == [(4, 2, 3)]

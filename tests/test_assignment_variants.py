@@ -178,16 +178,8 @@ def test_assign_keeps_last_periods_pick_through_the_hysteresis():
     assert DynamicAssignment(1).assign(moved, np.random.default_rng(0)).controlled.tolist() == [1]
 
 
-def test_consistent_cold_start_uses_the_kmeans_it_is_given_and_make_assignment_its_defaults(monkeypatch):
-    from controllers.kmeans import KMEANS, lloyd_kmeans
-
-    calls = []
-
-    def probe(pts, k, n_init, seed):
-        calls.append((len(pts), k, n_init))
-        return lloyd_kmeans(pts, k, n_init, seed)
-
-    monkeypatch.setitem(KMEANS._entries, "probe", probe)
+def test_consistent_cold_start_uses_the_kmeans_it_is_given_and_make_assignment_its_defaults(kmeans_calls):
+    calls = kmeans_calls
     x = np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0], [5.0, 5.0]])  # 4 hull vertices
     ConsistentAssignment(2, n_init=3, kmeans="probe").assign(x, np.random.default_rng(0))
     assert calls == [(4, 2, 3)]
