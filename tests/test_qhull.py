@@ -75,3 +75,18 @@ def test_the_usual_import_when_scipy_spatial_is_loaded_or_loading_fails():
         assert 'scipy.spatial' in sys.modules and module is sys.modules['scipy.spatial._qhull']
         assert qhull.qhull_module() is module
     """)
+
+
+def test_in_process_the_module_is_scipys_and_a_missing_file_is_an_import_error(tmp_path):
+    # in this interpreter scipy.spatial may be loaded already: either way the module is scipy's own
+    import pytest
+
+    from controllers import qhull
+
+    module = qhull.qhull_module()
+    assert module is sys.modules["scipy.spatial._qhull"] is qhull._imported() is qhull._load_direct()
+    assert hasattr(module, "_Qhull") and issubclass(module.QhullError, RuntimeError)
+    before = set(sys.modules)
+    with pytest.raises(ImportError, match="no compiled scipy.spatial._nothing in"):
+        qhull._load_extension("scipy.spatial._nothing", tmp_path)
+    assert set(sys.modules) == before

@@ -278,6 +278,22 @@ from a server that has run no test), a run without `OMP_NUM_THREADS=1` is
 safe as well: four KMeans mutants gave the same verdicts that way, none
 timed out.
 
+**After the Qhull loader.** The table above was measured before
+`controllers/qhull.py` (which loads Qhull without `scipy.spatial`,
+docs/performance.md) and the change it made to `controllers/assignment.py`.
+On that final code there are 2,783 mutants.  The 69 of `assignment.py`'s two
+changed functions were run again (same command, names
+`controllers.assignment.x_convex_hull_vertices*` and
+`controllers.assignment.x_qhull_vertices_2d*`, two children, load 2):
+2,592 killed, 4 by a crash, 4 by the timeout, 137 survived over the whole
+run.  The 46 mutants of `controllers/qhull.py`, with `tests/test_qhull.py`
+added to the selection: 16 killed, 30 survived (its other tests load the
+extension in a fresh interpreter, where mutmut's trampolines do not reach, so
+they cannot kill a mutant).  In all, **2,616 of the 2,783 mutants are killed:
+94.0 %, 167 survive**.  Adding a file to the selection makes mutmut reset
+every result, so the 2,737 mutants outside `controllers/qhull.py` keep the
+verdicts of the selection without it; a larger selection can only kill more.
+
 "Equivalent" are survivors that no test can kill, because the mutant computes
 the same thing (read one by one; `mutmut show NAME`), by class:
 upper-case `einsum` subscripts (20: the same contraction); `dtype=float` or
