@@ -15,7 +15,6 @@ with ``--jobs J``); the other runs through its ``map``.
 
 from __future__ import annotations
 
-import shutil
 import traceback
 from collections.abc import Sequence
 from typing import Any
@@ -24,7 +23,7 @@ from .batch import unsupported
 from .io import ensure_dir, write_json
 from .runner import METRICS_FILE
 from .scenario import Scenario
-from .sweep import RunOutcome, RunTask, commit_run, temporary_folder
+from .sweep import RunOutcome, RunTask, commit_run, run_in_progress, temporary_folder
 
 __all__ = ["split_batchable", "run_group", "group_cost", "MAX_GROUP", "ENGINES"]
 
@@ -101,13 +100,13 @@ def run_group(group: Sequence[RunTask]) -> list[RunOutcome]:
 def _write(task: RunTask, scenario: Scenario, metrics: dict[str, Any]) -> RunOutcome:
     """``metrics.json`` of one run, written atomically into its folder."""
     tmp = temporary_folder(task)
-    try:
-        ensure_dir(tmp)
-        metrics = {**metrics, "scenario": scenario.to_dict()}
-        write_json(tmp / METRICS_FILE, metrics)
-        return commit_run(task, tmp, bool(metrics["complete"]), metrics, metrics.get("stop_reason"))
-    except Exception as exc:
-        return RunOutcome(task.name, False, metrics, f"{type(exc).__name__}: {exc}", traceback.format_exc())
-    finally:
-        if tmp.exists():
-            shutil.rmtree(tmp, ignore_errors=True)
+    with run_in_progress(tmp):  # a worker told to exit while writing removes it
+        try:
+            ensure_dir(tmp)
+            metrics = {**metrics, "scenario": scenario.to_dict()}
+            write_json(tmp / METRICS_FILE, metrics)
+            return commit_run(task, tmp, bool(metrics["complete"]), metrics, metrics.get("stop_reason"))
+        except Exception as exc:
+            return RunOutcome(
+                task.name, False, metrics, f"{type(exc).__name__}: {exc}", traceback.format_exc()
+            )

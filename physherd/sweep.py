@@ -21,7 +21,8 @@ import shutil
 import socket
 import traceback
 import uuid
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from itertools import product
 from pathlib import Path
@@ -37,6 +38,7 @@ __all__ = [
     "MAX_LIST",
     "MAX_RUNS",
     "discard_current_run",
+    "run_in_progress",
     "RunTask",
     "RunOutcome",
     "parse_list",
@@ -323,6 +325,27 @@ def discard_current_run() -> None:
         shutil.rmtree(tmp, ignore_errors=True)
 
 
+@contextmanager
+def run_in_progress(tmp: Path) -> Iterator[None]:
+    """Mark ``tmp`` as the run in progress for the duration, and remove it after unless it was moved.
+
+    A worker told to exit (:func:`discard_current_run`) removes the folder
+    marked here, even when it exits without unwinding (``os._exit``).
+
+    Parameters
+    ----------
+    tmp : Path
+        The run's temporary folder (:func:`temporary_folder`).
+    """
+    _CURRENT["tmp"] = tmp
+    try:
+        yield
+    finally:
+        _CURRENT["tmp"] = None
+        if tmp.exists():
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
 def _alive(pid: int) -> bool:
     """Whether process ``pid`` runs (a zombie, killed but not yet reaped, does not)."""
     try:
@@ -395,16 +418,12 @@ def execute(task: RunTask) -> RunOutcome:
     from .runtime import limit_threads
 
     tmp = temporary_folder(task)
-    _CURRENT["tmp"] = tmp
-    try:
-        limit_threads(1)
-        load_plugins()  # the components that $PHYSHERD_PLUGINS names, in this worker too
-        scenario = Scenario.from_dict(task.scenario, source=task.name)
-        result = run_to_folder(scenario, tmp, trajectory=task.trajectory)
-        return commit_run(task, tmp, result.complete, result.metrics, result.error)
-    except Exception as exc:  # a failing run must not kill the sweep
-        return RunOutcome(task.name, False, {}, f"{type(exc).__name__}: {exc}", traceback.format_exc())
-    finally:
-        _CURRENT["tmp"] = None
-        if tmp.exists():
-            shutil.rmtree(tmp, ignore_errors=True)
+    with run_in_progress(tmp):
+        try:
+            limit_threads(1)
+            load_plugins()  # the components that $PHYSHERD_PLUGINS names, in this worker too
+            scenario = Scenario.from_dict(task.scenario, source=task.name)
+            result = run_to_folder(scenario, tmp, trajectory=task.trajectory)
+            return commit_run(task, tmp, result.complete, result.metrics, result.error)
+        except Exception as exc:  # a failing run must not kill the sweep
+            return RunOutcome(task.name, False, {}, f"{type(exc).__name__}: {exc}", traceback.format_exc())

@@ -153,3 +153,23 @@ def test_killed_parallel_sweep_leaves_no_worker_folder_and_resumes(tmp_path):
     assert len(run_folders(out)) == 8
     assert {k: v for k, v in stamps(out).items() if k in finished} == finished
     assert [p.name for p in out.iterdir() if p.name.startswith(".")] == []
+
+
+def test_a_batched_runs_folder_is_the_one_a_stopped_worker_removes(tmp_path, monkeypatch):
+    # the batched sweep writes each run of a group into its hidden folder after the group ran;
+    # a worker told to exit meanwhile (SIGTERM: discard_current_run, then os._exit) must find it
+    from physherd import batch_sweep, sweep
+
+    seen = {}
+
+    def stopped_while_writing(task, tmp, complete, metrics, error):
+        seen["marked"] = sweep._CURRENT["tmp"] == tmp and (tmp / "metrics.json").is_file()
+        sweep.discard_current_run()
+        seen["removed"] = not tmp.exists()
+        return sweep.RunOutcome(task.name, False, metrics, "stopped")
+
+    monkeypatch.setattr(batch_sweep, "commit_run", stopped_while_writing)
+    task = sweep.RunTask("r", str(tmp_path), Scenario().to_dict())
+    outcome = batch_sweep._write(task, Scenario(), {"complete": True})
+    assert seen == {"marked": True, "removed": True} and not outcome.ok
+    assert list(tmp_path.iterdir()) == [] and sweep._CURRENT["tmp"] is None
