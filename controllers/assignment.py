@@ -1,9 +1,9 @@
 """Dynamic assignment of the evaders to control (Eqs. 11-13, Algorithm 1).
 
 Each control period: the convex hull of the herd (Eq. 11, Quickhull: the
-run of :class:`scipy.spatial.ConvexHull`, :mod:`controllers.qhull`), KMeans with ``p = min(|C|, n)`` clusters
-over the hull vertices C (Eq. 12, scikit-learn's KMeans algorithm,
-:mod:`controllers.kmeans`), each
+run of :class:`scipy.spatial.ConvexHull`, :mod:`controllers.qhull`), KMeans
+with ``p = min(|C|, n)`` clusters over the hull vertices C (Eq. 12,
+scikit-learn's KMeans algorithm, :mod:`controllers.kmeans`), each
 vertex in its nearest centre's cluster, and per cluster the vertex furthest
 from its centre (Eq. 13).  Those p evaders are the ones Implicit Control
 steers directly.

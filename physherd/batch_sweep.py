@@ -23,7 +23,7 @@ from .batch import unsupported
 from .io import ensure_dir, write_json
 from .runner import METRICS_FILE
 from .scenario import Scenario
-from .sweep import RunOutcome, RunTask, commit_run, run_in_progress, temporary_folder
+from .sweep import RunOutcome, RunTask, commit_run, run_in_progress
 
 __all__ = ["split_batchable", "run_group", "group_cost", "MAX_GROUP", "ENGINES"]
 
@@ -99,8 +99,7 @@ def run_group(group: Sequence[RunTask]) -> list[RunOutcome]:
 
 def _write(task: RunTask, scenario: Scenario, metrics: dict[str, Any]) -> RunOutcome:
     """``metrics.json`` of one run, written atomically into its folder."""
-    tmp = temporary_folder(task)
-    with run_in_progress(tmp):  # a worker told to exit while writing removes it
+    with run_in_progress(task) as tmp:  # a worker told to exit while writing removes it
         try:
             ensure_dir(tmp)
             metrics = {**metrics, "scenario": scenario.to_dict()}

@@ -326,20 +326,22 @@ def discard_current_run() -> None:
 
 
 @contextmanager
-def run_in_progress(tmp: Path) -> Iterator[None]:
-    """Mark ``tmp`` as the run in progress for the duration, and remove it after unless it was moved.
+def run_in_progress(task: RunTask) -> Iterator[Path]:
+    """The run's temporary folder (:func:`temporary_folder`), marked as the run in progress.
 
     A worker told to exit (:func:`discard_current_run`) removes the folder
-    marked here, even when it exits without unwinding (``os._exit``).
+    marked here, even when it exits without unwinding (``os._exit``); on
+    leaving, the folder is removed unless it was moved into place.
 
     Parameters
     ----------
-    tmp : Path
-        The run's temporary folder (:func:`temporary_folder`).
+    task : RunTask
+        The run.
     """
+    tmp = temporary_folder(task)
     _CURRENT["tmp"] = tmp
     try:
-        yield
+        yield tmp
     finally:
         _CURRENT["tmp"] = None
         if tmp.exists():
@@ -417,8 +419,7 @@ def execute(task: RunTask) -> RunOutcome:
     from .runner import run_to_folder
     from .runtime import limit_threads
 
-    tmp = temporary_folder(task)
-    with run_in_progress(tmp):
+    with run_in_progress(task) as tmp:
         try:
             limit_threads(1)
             load_plugins()  # the components that $PHYSHERD_PLUGINS names, in this worker too

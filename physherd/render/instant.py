@@ -144,10 +144,9 @@ class SavedRun:
         self.complete = bool(arrays["complete"]) if "complete" in arrays else True
         self._offsets = np.asarray(arrays["hull_offsets"]).tolist()
         # each array in the form an Instant holds, once, so that an instant is a few views
-        as64 = {
+        self._f64 = {
             k: np.asarray(arrays[k], dtype=np.float64) for k in ("evaders", "herders", "reference", "centres")
         }
-        self._f64 = as64
         self._hull = np.asarray(arrays["hull_vertices"]).astype(np.intp)
         self._labels = np.asarray(arrays["hull_labels"]).astype(np.intp)
         self._controlled = np.asarray(arrays["controlled"])
