@@ -12,6 +12,8 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
+
 from physherd.cli import main
 from physherd.runner import run_to_folder
 from physherd.scenario import Scenario
@@ -121,13 +123,20 @@ def test_sigterm_during_render_video_leaves_no_partial_video(tmp_path):
     assert not partial() and not video.exists()
 
 
-def test_killed_parallel_sweep_leaves_no_worker_folder_and_resumes(tmp_path):
+@pytest.mark.parametrize(
+    ("engine", "evaders"),
+    # the batched engine runs each (m, n, T) group at once and writes its runs together, so
+    # its second group must take long after the first (m = 1000: about 4x m = 20) for the
+    # kill to land mid-sweep; the loop writes run by run
+    [("loop", "20,30"), ("batch", "20,1000")],
+)
+def test_killed_parallel_sweep_leaves_no_worker_folder_and_resumes(tmp_path, engine, evaders):
     out = tmp_path / "sweep"
     grid = [
         "--models",
         "inverse,mix",
         "--evaders",
-        "20,30",
+        evaders,
         "--herders",
         "3",
         "--seeds",
@@ -136,6 +145,8 @@ def test_killed_parallel_sweep_leaves_no_worker_folder_and_resumes(tmp_path):
         "6",
         "--backend",
         "kinematic",
+        "--engine",
+        engine,
     ]
     proc = subprocess.Popen([*PHYSHERD, "sweep", *grid, "--jobs", "2", "--out", str(out), "--quiet"])
     wait_for_runs(proc, out, 1)
