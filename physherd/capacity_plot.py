@@ -27,6 +27,7 @@ def capacity_figure(
     label: str,
     reference: tuple[float, float] | None = None,
     others: Sequence[tuple[str, Sequence[dict[str, Any]]]] = (),
+    reference_label: str = "reference",
 ) -> Path:
     """Draw the heatmap into ``path`` (PNG); returns it.
 
@@ -44,6 +45,8 @@ def capacity_figure(
         A reference line ``N = a sqrt(M) + b``.
     others : sequence of (name, frontier)
         Other frontiers to draw as lines with markers (e.g. other controllers).
+    reference_label : str
+        The reference line's name in the legend.
     """
     import matplotlib
 
@@ -56,9 +59,11 @@ def capacity_figure(
     width = float(np.min(np.diff(np.unique(xs)))) if len(np.unique(xs)) > 1 else 1.0
     norm = _draw_cells(ax, cells, xs, width)
     grid = np.linspace(max(1.0, xs.min() - width), xs.max() + width, 50)
-    _draw_lines(ax, grid, frontier, fit, reference, others)
+    _draw_lines(ax, grid, frontier, fit, (reference_label, reference), others)
     ax.set_xlim(grid[0], grid[-1])
-    ax.set_ylim(min(c["herders"] for c in cells) - 1, max(c["herders"] for c in cells) + 1)
+    shown = [c["herders"] for c in cells] + [r["herders"] for _, rows in others for r in rows if r["herders"]]
+    ax.set_ylim(min(shown) - 1, max(shown) + 1)
+    ax.yaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
     ax.set_xlabel("sqrt(M)  (M targets)")
     ax.set_ylabel("N herders")
     ax.set_title(title, fontsize=10)
@@ -90,7 +95,7 @@ def _draw_lines(
     grid: np.ndarray,
     frontier: Sequence[dict[str, Any]],
     fit: dict[str, Any],
-    reference: tuple[float, float] | None,
+    reference: tuple[str, tuple[float, float] | None],
     others: Sequence[tuple[str, Sequence[dict[str, Any]]]],
 ) -> None:
     """The frontier's cells outlined, the fitted line, the reference line and other frontiers."""
@@ -109,9 +114,10 @@ def _draw_lines(
         ci = fit["sqrt"].get("a_interval")
         extra = f", a in [{ci[0]:.2f}, {ci[1]:.2f}]" if ci else ""
         ax.plot(grid, a * grid + b, "w-", lw=2, label=f"fit N = {a:.2f} sqrt(M) + {b:.2f}{extra}")
-    if reference is not None:
-        ra, rb = reference
-        ax.plot(grid, ra * grid + rb, "k--", lw=1.5, label=f"reference N = {ra:.2f} sqrt(M) + {rb:.2f}")
+    name, line = reference
+    if line is not None:
+        ra, rb = line
+        ax.plot(grid, ra * grid + rb, "k--", lw=1.5, label=f"{name} N = {ra:.2f} sqrt(M) + {rb:.2f}")
     for name, rows in others:
         pts = [r for r in rows if r["herders"] is not None]
         ax.plot([np.sqrt(r["evaders"]) for r in pts], [r["herders"] for r in pts], "o-", ms=4, label=name)

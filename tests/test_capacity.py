@@ -253,7 +253,9 @@ def test_cli_writes_the_frontier_fit_and_heatmap(tmp_path):
         "50",
     )
     assert r.returncode == 0, r.stderr
-    frontier = json.loads((out / "frontier.json").read_text())["frontier"]
+    meta = json.loads((out / "frontier.json").read_text())
+    assert meta["set"] == ["duration=200"]  # the overrides, so that the folder says how it was made
+    frontier = meta["frontier"]
     assert [row["evaders"] for row in frontier] == [4, 9, 16]
     assert all(set(row) >= {"evaders", "herders", "value"} for row in frontier)
     assert (out / "frontier.csv").read_text().splitlines()[0].startswith("evaders,")

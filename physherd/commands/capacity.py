@@ -84,6 +84,7 @@ def capacity_meta(args: argparse.Namespace, base: Any, seeds: list[int]) -> dict
     """What the capacity folder records of its search."""
     return {
         "scenario": str(args.scenario),
+        "set": list(args.set),
         "controller": base.controller.kind,
         "model": base.herd.model,
         "backend": base.backend,

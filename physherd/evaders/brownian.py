@@ -149,7 +149,7 @@ class Brownian(HerderRepulsion):
     """
 
     model_id = BROWNIAN_MODEL_ID
-    label = "Brownian targets"
+    label = "Brownian"
     colour = (200, 40, 200)
     spread_parameter = ""
     parameters = _PARAMETERS
