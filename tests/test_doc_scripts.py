@@ -1,14 +1,18 @@
-"""docs/scripts/herder_contact.py's figures on a trajectory small enough to count by hand."""
+"""Scripts of docs/scripts: herder_contact.py's figures on a trajectory small enough to count by
+hand, and vmas_compare.py's one line where VMAS is not installed."""
 
 from __future__ import annotations
 
 import importlib.util
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-SCRIPT = Path(__file__).resolve().parents[1] / "docs" / "scripts" / "herder_contact.py"
+SCRIPTS = Path(__file__).resolve().parents[1] / "docs" / "scripts"
+SCRIPT = SCRIPTS / "herder_contact.py"
 
 
 @pytest.fixture(scope="module")
@@ -45,3 +49,13 @@ def test_pushing_share_counts_targets_and_changes(tmp_path, herder_contact):
     assert f["switches_per_second"] == 0.0
     assert f["path_per_herder"] == (5.0 + 0.0) / 2  # herder 0 moves (0,0) -> (3,4)
     assert f["chi_end"] == 2 / 3  # at t = 1: targets 0 (5 m) and 2 (0 m) within 5 m of x* = 0
+
+
+def test_vmas_compare_says_in_one_line_that_vmas_is_missing():
+    if importlib.util.find_spec("vmas") is not None:
+        pytest.skip("vmas is installed here")
+    r = subprocess.run(
+        [sys.executable, str(SCRIPTS / "vmas_compare.py"), "--envs", "2"], capture_output=True, text=True
+    )
+    assert r.returncode == 2 and r.stdout == ""
+    assert len(r.stderr.strip().splitlines()) == 1 and "VMAS is not installed" in r.stderr
