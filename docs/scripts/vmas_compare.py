@@ -27,8 +27,9 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import time
 from typing import Any
+
+from physherd.envs.batch_bench import env_steps_per_second
 
 FLEE_RADIUS = 5.0  # m: a sheep flees from a herder nearer than this
 DT = 0.04  # s
@@ -73,16 +74,6 @@ def _vmas_scenario(evaders: int, herders: int) -> Any:
     return Herding()
 
 
-def _rate(step: Any, herds: int, steps: int, warmup: int = 3) -> float:
-    """Env-steps/s of ``step`` (``herds`` env-steps a call)."""
-    for _ in range(warmup):
-        step()
-    t = time.perf_counter()
-    for _ in range(steps):
-        step()
-    return herds * steps / (time.perf_counter() - t)
-
-
 def vmas_rate(herds: int, evaders: int, herders: int, steps: int) -> float:
     """VMAS's env-steps/s for B worlds of the scenario above, random actions, one thread."""
     import torch
@@ -92,7 +83,9 @@ def vmas_rate(herds: int, evaders: int, herders: int, steps: int) -> float:
     torch.manual_seed(0)
     env = vmas.make_env(_vmas_scenario(evaders, herders), num_envs=herds, device="cpu", seed=0)
     env.reset()
-    return _rate(lambda: env.step([torch.rand(herds, 2) * 2 - 1 for _ in range(herders)]), herds, steps)
+    return env_steps_per_second(
+        lambda: env.step([torch.rand(herds, 2) * 2 - 1 for _ in range(herders)]), steps, herds, warmup=3
+    )
 
 
 def physherd_rate(herds: int, evaders: int, herders: int, steps: int) -> float:
@@ -111,7 +104,7 @@ def physherd_rate(herds: int, evaders: int, herders: int, steps: int) -> float:
     )
     venv.reset(seed=0)
     venv.action_space.seed(0)
-    return _rate(lambda: venv.step(venv.action_space.sample()), herds, steps)
+    return env_steps_per_second(lambda: venv.step(venv.action_space.sample()), steps, herds, warmup=3)
 
 
 def main(argv: list[str]) -> int:

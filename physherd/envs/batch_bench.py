@@ -27,11 +27,23 @@ from ..bench import machine_info
 from ..scenario import Scenario
 from ..simulation import Simulation
 
-__all__ = ["batch_bench", "format_batch"]
+__all__ = ["batch_bench", "format_batch", "env_steps_per_second"]
 
 
-def _rate(step: Callable[[], Any], count: int, herds: int, warmup: int = 2) -> float:
-    """Environment steps per second of ``step`` (``herds`` env steps per call)."""
+def env_steps_per_second(step: Callable[[], Any], count: int, herds: int, warmup: int = 2) -> float:
+    """Environment steps per second of ``step``, from the wall time of its calls.
+
+    Parameters
+    ----------
+    step : callable
+        One call advances ``herds`` environments by one step.
+    count : int
+        Calls timed.
+    herds : int
+        Environment steps per call.
+    warmup : int
+        Calls made first, untimed.
+    """
     for _ in range(warmup):
         step()
     t = time.perf_counter()
@@ -47,10 +59,10 @@ def _batched(kw: dict[str, Any], herds: int, steps: int) -> tuple[float, float]:
     venv = gymnasium.make_vec("physherd/Herding-v0", num_envs=herds, **kw)
     venv.reset(seed=0)
     venv.action_space.seed(0)
-    random = _rate(lambda: venv.step(venv.action_space.sample()), steps, herds)
+    random = env_steps_per_second(lambda: venv.step(venv.action_space.sample()), steps, herds)
     expert = BatchExpert(venv)
     venv.reset(seed=0)
-    return random, _rate(lambda: venv.step(expert()), steps, herds)
+    return random, env_steps_per_second(lambda: venv.step(expert()), steps, herds)
 
 
 def _baselines(kw: dict[str, Any], herds: int, sync_steps: int, loop_steps: int) -> tuple[float, float]:
@@ -58,13 +70,15 @@ def _baselines(kw: dict[str, Any], herds: int, sync_steps: int, loop_steps: int)
     sync = gymnasium.make_vec("physherd/Herding-v0", num_envs=herds, vectorization_mode="sync", **kw)
     sync.reset(seed=0)
     sync.action_space.seed(0)
-    sync_rate = _rate(lambda: sync.step(sync.action_space.sample()), sync_steps, herds, warmup=1)
+    sync_rate = env_steps_per_second(
+        lambda: sync.step(sync.action_space.sample()), sync_steps, herds, warmup=1
+    )
     s = Scenario(backend="kinematic", duration=kw["duration"]).replace(
         {"herd.count": kw["evaders"], "herders.count": kw["herders"]}
     )
     sim = Simulation(s)
     sim.reset()
-    return sync_rate, _rate(sim.step, loop_steps, 1, warmup=5)
+    return sync_rate, env_steps_per_second(sim.step, loop_steps, 1, warmup=5)
 
 
 def batch_bench(
