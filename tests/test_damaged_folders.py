@@ -107,8 +107,10 @@ def test_only_a_regular_mp4_file_is_a_video(tmp_path):
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_a_signal_as_soon_as_the_video_file_exists_leaves_nothing_hidden(tmp_path, sig):
     """A real ``python -m physherd run --video`` signalled the moment its temporary video appears."""
+    # 100 s: 251 frames to write after the temporary video appears, so that the signal lands
+    # before the video is done (with 4 s, 11 frames, a fast render sometimes finished first)
     cmd = [sys.executable, "-m", "physherd", "run", "--backend", "kinematic", "--evaders", "5"]
-    cmd += ["--duration", "4", "--quiet", "--out", "out", "--video", "v.mp4"]
+    cmd += ["--duration", "100", "--quiet", "--out", "out", "--video", "v.mp4"]
     proc = subprocess.Popen(cmd, cwd=tmp_path, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120
     while not any(p.name.startswith(".v.") for p in tmp_path.iterdir()):
