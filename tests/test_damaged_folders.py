@@ -107,11 +107,18 @@ def test_only_a_regular_mp4_file_is_a_video(tmp_path):
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_a_signal_as_soon_as_the_video_file_exists_leaves_nothing_hidden(tmp_path, sig):
     """A real ``python -m physherd run --video`` signalled the moment its temporary video appears."""
-    # 100 s: 251 frames to write after the temporary video appears, so that the signal lands
-    # before the video is done (with 4 s, 11 frames, a fast render sometimes finished first)
     cmd = [sys.executable, "-m", "physherd", "run", "--backend", "kinematic", "--evaders", "5"]
-    cmd += ["--duration", "100", "--quiet", "--out", "out", "--video", "v.mp4"]
-    proc = subprocess.Popen(cmd, cwd=tmp_path, stderr=subprocess.PIPE, text=True)
+    cmd += ["--duration", "4", "--quiet", "--out", "out", "--video", "v.mp4"]
+    # a disposition of SIG_IGN survives exec, and the video is written after the simulation's
+    # own handlers are gone: give the run Ctrl-C as a terminal would, whatever an earlier test
+    # or library left ignored in this process (the run then ignored SIGINT and exited 0)
+    proc = subprocess.Popen(
+        cmd,
+        cwd=tmp_path,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     deadline = time.monotonic() + 120
     while not any(p.name.startswith(".v.") for p in tmp_path.iterdir()):
         assert proc.poll() is None and time.monotonic() < deadline, "the temporary video never appeared"
