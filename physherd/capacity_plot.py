@@ -61,7 +61,9 @@ def capacity_figure(
     grid = np.linspace(max(1.0, xs.min() - width), xs.max() + width, 50)
     _draw_lines(ax, grid, frontier, fit, (reference_label, reference), others)
     ax.set_xlim(grid[0], grid[-1])
-    shown = [c["herders"] for c in cells] + [r["herders"] for _, rows in others for r in rows if r["herders"]]
+    shown = [c["herders"] for c in cells] + [
+        r["herders"] for _, rows in others for r in rows if r["herders"] is not None
+    ]
     ax.set_ylim(min(shown) - 1, max(shown) + 1)
     ax.yaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
     ax.set_xlabel("sqrt(M)  (M targets)")

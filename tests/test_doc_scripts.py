@@ -52,10 +52,12 @@ def test_pushing_share_counts_targets_and_changes(tmp_path, herder_contact):
 
 
 def test_vmas_compare_says_in_one_line_that_vmas_is_missing():
-    if importlib.util.find_spec("vmas") is not None:
-        pytest.skip("vmas is installed here")
+    # whether or not VMAS is installed here, the script runs in a process where it cannot be imported
+    block = "import runpy, sys; sys.modules['vmas'] = None; sys.argv = sys.argv[1:]; runpy.run_path(sys.argv[0], run_name='__main__')"
     r = subprocess.run(
-        [sys.executable, str(SCRIPTS / "vmas_compare.py"), "--envs", "2"], capture_output=True, text=True
+        [sys.executable, "-c", block, str(SCRIPTS / "vmas_compare.py"), "--envs", "2"],
+        capture_output=True,
+        text=True,
     )
     assert r.returncode == 2 and r.stdout == ""
     assert len(r.stderr.strip().splitlines()) == 1 and "VMAS is not installed" in r.stderr

@@ -9,7 +9,8 @@ policy's agents, holonomic, driven by random forces) and M sheep (agents whose a
 is to flee from the nearest herder within 5 m at full force), all discs that collide, in
 VMAS's force-based physics (one substep, dt = 0.04 s, the control period T of physherd).
 
-In the same process, one thread each (``torch.set_num_threads(1)``, numba's one thread),
+In the same process, one thread each (``torch.set_num_threads(1)``, and
+:func:`physherd.runtime.limit_threads` for numpy's BLAS and OpenMP pools),
 after a warm-up, it times K steps of B worlds of each:
 
 * VMAS: ``vmas.make_env(scenario, num_envs=B, device="cpu")``, random actions;
@@ -30,6 +31,7 @@ import sys
 from typing import Any
 
 from physherd.envs.batch_bench import env_steps_per_second
+from physherd.runtime import limit_threads
 
 FLEE_RADIUS = 5.0  # m: a sheep flees from a herder nearer than this
 DT = 0.04  # s
@@ -114,7 +116,7 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--herders", type=int, default=4, help="herders per world, N")
     parser.add_argument("--steps", type=int, default=20, help="timed steps, K")
     args = parser.parse_args(argv)
-    os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+    limit_threads(1)
     try:
         import torch  # noqa: F401
         import vmas  # noqa: F401
