@@ -24,6 +24,7 @@ from typing import Any
 import gymnasium
 
 from ..bench import machine_info
+from ..runtime import limit_threads
 from ..scenario import Scenario
 from ..simulation import Simulation
 
@@ -93,6 +94,7 @@ def batch_bench(
         ``random_vs_sync`` and ``expert_vs_loop``, and the machine's load.
     """
     kw = {"backend": "kinematic", "evaders": evaders, "herders": herders, "duration": 400.0}
+    limit_threads(1)  # the one thread the figures are quoted for, as physherd bench's loop figures
     machine = machine_info()
     random, expert = _batched(kw, herds, steps)
     sync, loop = _baselines(kw, herds, sync_steps, loop_steps)
