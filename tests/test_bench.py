@@ -87,6 +87,7 @@ def test_bench_table_lists_every_size(capsys):
         ["--herders", "-1"],
         ["--record-every", "0"],
         ["--set", "herd.std=-1"],
+        ["--batch", "0"],
     ],
 )
 def test_bench_bad_input_exits_2(argv, capsys):
@@ -134,3 +135,13 @@ def test_bench_function_settings():
     r = bench(small(m=15), steps=3, warmup=1, record_every=2, float32=True, memory_steps=2)
     assert r["evaders"] == 15 and r["steps"] == 3 and r["warmup"] == 1
     assert r["p10_step_ms"] <= r["median_step_ms"] <= r["p90_step_ms"]
+
+
+def test_bench_batch_json_holds_its_rates_and_their_ratios(capsys):
+    # physherd bench --batch: the four rates of one case, its ratios and the load, as JSON
+    assert main(["bench", "--batch", "2", "--evaders", "5", "--herders", "2", "--steps", "1", "--json"]) == 0
+    r = json.loads(capsys.readouterr().out)
+    assert (r["herds"], r["evaders"], r["herders"]) == (2, 5, 2)
+    assert all(r[k] > 0 for k in ("random", "sync", "expert", "loop"))
+    assert r["random_vs_sync"] == r["random"] / r["sync"] and r["expert_vs_loop"] == r["expert"] / r["loop"]
+    assert {"load_before", "load_after"} <= set(r["machine"])
