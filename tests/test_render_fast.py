@@ -109,22 +109,30 @@ def test_i420_keeps_the_colour_of_a_thin_line():
 
 @pytest.mark.parametrize("w, h", [(320, 180), (854, 480)])
 def test_encoder_pictures_are_to_i420(w, h):
-    # the segments' pictures are converted straight into the encoder's planes (padded rows at
-    # 854 px); they hold to_i420's bytes
+    # a segment's frames are converted into one reused buffer; its packets are those of
+    # to_i420's pictures handed to libx264 as fresh frames, one by one (854 px: odd chroma width)
+    from fractions import Fraction
+
     av = pytest.importorskip("av")
-    from physherd.render.video import _i420_frame
+    from physherd.render.video import SegmentSpec, encode_segment
 
     rng = np.random.default_rng(0)
-    frame = rng.integers(0, 256, (h, w, 3), dtype=np.uint8)
-    frame[h // 3, :] = (40, 39, 214)
-    flat, n = to_i420(frame).reshape(-1), h * w
-    vf = _i420_frame(av, frame, np.empty((h * 3 // 2, w), np.uint8))
-    assert vf.planes[1].line_size > w // 2 or w == 320  # the padded case is exercised
-    planes = [flat[:n].reshape(h, w), flat[n : n + n // 4].reshape(h // 2, w // 2)]
-    planes.append(flat[n + n // 4 :].reshape(h // 2, w // 2))
-    for plane, want in zip(vf.planes, planes, strict=True):
-        got = np.frombuffer(plane, np.uint8).reshape(plane.height, plane.line_size)[:, : plane.width]
-        assert np.array_equal(got, want)
+    frames = [rng.integers(0, 256, (h, w, 3), dtype=np.uint8) for _ in range(4)]
+    for f in frames:
+        f[h // 3, :] = (40, 39, 214)
+    spec = SegmentSpec(25.0, (w, h), 23, "ultrafast")
+    got = encode_segment(iter(frames), 0, spec)
+    cc = av.CodecContext.create("libx264", "w")
+    cc.width, cc.height, cc.pix_fmt = w, h, "yuv420p"
+    cc.time_base, cc.framerate = Fraction(1, 25), Fraction(25)
+    cc.options = {"crf": "23", "preset": "ultrafast", "threads": "1", "x264-params": "stitchable=1"}
+    want = []
+    for i, f in enumerate(frames):
+        vf = av.VideoFrame.from_ndarray(to_i420(f).copy(), format="yuv420p")
+        vf.pts, vf.time_base = i, cc.time_base
+        want += [bytes(p) for p in cc.encode(vf)]
+    want += [bytes(p) for p in cc.encode(None)]
+    assert [p[0] for p in got] == want and len(want) == 4
 
 
 def test_presets_are_checked():

@@ -98,7 +98,7 @@ class _CvWriter:
         self.writer.release()
 
 
-def to_i420(frame: np.ndarray) -> np.ndarray:
+def to_i420(frame: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
     """A BGR ``uint8`` frame as the H.264 encoder takes it: planar YUV 4:2:0, shape (3h/2, w).
 
     ITU-R BT.601 in limited range (white is Y = 235, greys have
@@ -107,9 +107,11 @@ def to_i420(frame: np.ndarray) -> np.ndarray:
     block (so thin coloured lines keep their colour):
     ``Cb = 128 + (224 / 255) 0.564 (B - Y')``, ``Cr = 128 + (224 / 255) 0.713 (R - Y')``
     with ``Y' = 0.299 R + 0.587 G + 0.114 B`` (OpenCV's full-range YCrCb, scaled).
+    ``out``, a C-contiguous ``(3h/2, w)`` ``uint8`` array, receives the planes
+    when given (no new picture).
     """
     h, w = frame.shape[:2]
-    out = cv2.cvtColor(frame, cv2.COLOR_BGR2YUV_I420)
+    out = cv2.cvtColor(frame, cv2.COLOR_BGR2YUV_I420, dst=out)
     flat, n = out.reshape(-1), h * w
     shape = (h // 2, w // 2)
     _write_chroma(frame, flat[n : n + n // 4].reshape(shape), flat[n + n // 4 :].reshape(shape))
@@ -124,22 +126,6 @@ def _write_chroma(frame: np.ndarray, cb: np.ndarray, cr: np.ndarray) -> None:
     ycc = cv2.convertScaleAbs(full, alpha=224.0 / 255.0, beta=128.0 * 31.0 / 255.0)
     np.copyto(cb, ycc[..., 2])
     np.copyto(cr, ycc[..., 1])
-
-
-def _i420_frame(av: Any, frame: np.ndarray, scratch: np.ndarray) -> Any:
-    """:func:`to_i420` of a BGR frame written straight into a new ``yuv420p`` ``av.VideoFrame``.
-
-    ``scratch`` is a ``(3h/2, w)`` ``uint8`` buffer for OpenCV's conversion
-    (its luma is kept); the planes are filled in place, with no copy of the
-    whole picture in between.
-    """
-    h, w = frame.shape[:2]
-    vf = av.VideoFrame(w, h, "yuv420p")
-    y, cb, cr = (np.frombuffer(p, np.uint8).reshape(p.height, p.line_size)[:, : p.width] for p in vf.planes)
-    cv2.cvtColor(frame, cv2.COLOR_BGR2YUV_I420, dst=scratch)
-    np.copyto(y, scratch[:h])
-    _write_chroma(frame, cb, cr)
-    return vf
 
 
 def require_codec(codec: str) -> Any:
@@ -230,9 +216,9 @@ def encode_segment(frames: Iterable[np.ndarray], start: int, spec: SegmentSpec) 
         out.extend((bytes(p), int(p.pts) + start, int(p.dts) + start, bool(p.is_keyframe)) for p in packets)
 
     w, h = spec.size
-    scratch = np.empty((h * 3 // 2, w), np.uint8)
+    picture = np.empty((h * 3 // 2, w), np.uint8)  # one buffer: libx264 copies each picture in
     for i, frame in enumerate(frames):
-        vf = _i420_frame(av, frame, scratch)
+        vf = av.VideoFrame.from_numpy_buffer(to_i420(frame, picture), format="yuv420p")
         vf.pts = i
         vf.time_base = cc.time_base
         keep(cc.encode(vf))
