@@ -60,27 +60,43 @@ def herder_term(
     theta = params[0]
     rows = mid == INVERSE
     if np.any(rows):
-        d_i, r2_i, th = d[rows], r2[rows], theta[rows]
-        v[rows] = th[:, None] * np.einsum("kn,knc->kc", r2_i**-1.5, d_i)
+        whole = bool(rows.all())
+        d_i, r2_i, th = (_take(a, rows, whole) for a in (d, r2, theta))
+        _put(v, rows, whole, th[:, None] * np.einsum("kn,knc->kc", r2_i**-1.5, d_i))
         if g is not None:
-            c_i = clamped[rows]
+            c_i = _take(clamped, rows, whole)
             inv3 = np.where(c_i, 0.0, r2_i**-1.5)
             inv5 = np.where(c_i, 0.0, r2_i**-2.5)
             gi = np.eye(2) * inv3[..., None, None] - 3.0 * _outer(d_i) * inv5[..., None, None]
-            g[rows] = th[:, None, None, None] * gi
+            _put(g, rows, whole, th[:, None, None, None] * gi)
     rows = mid == EXPONENTIAL
     if np.any(rows):
-        d_e, r2_e = d[rows], r2[rows]
-        sig, tau, beta, th = params[1][rows], params[2][rows], params[3][rows], theta[rows]
+        whole = bool(rows.all())
+        d_e, r2_e = _take(d, rows, whole), _take(r2, rows, whole)
+        sig, tau, beta, th = (_take(params[i], rows, whole) for i in (1, 2, 3, 0))
         alert = np.any(r2_e < (tau**2)[:, None], axis=1)
         c = np.where(alert, th, beta * th)
-        v[rows] = c[:, None] * np.einsum("kn,knc->kc", np.exp(-r2_e / (sig**2)[:, None]), d_e)
+        _put(v, rows, whole, c[:, None] * np.einsum("kn,knc->kc", np.exp(-r2_e / (sig**2)[:, None]), d_e))
         if g is not None:
             s2 = (sig**2)[:, None, None, None]
-            w = np.where(clamped[rows], 0.0, np.exp(-r2_e / (sig**2)[:, None]))
+            w = np.where(_take(clamped, rows, whole), 0.0, np.exp(-r2_e / (sig**2)[:, None]))
             ge = (np.eye(2) - 2.0 * _outer(d_e) / s2) * w[..., None, None]
-            g[rows] = c[:, None, None, None] * ge
+            _put(g, rows, whole, c[:, None, None, None] * ge)
     return v, g
+
+
+def _take(a: np.ndarray, rows: np.ndarray, whole: bool) -> np.ndarray:
+    """``a[rows]`` for a boolean mask of ``a``'s leading axes; a flattened view, not a copy, when
+    ``whole`` (every row taken: the same values in the same order)."""
+    return a.reshape(-1, *a.shape[rows.ndim :]) if whole else a[rows]
+
+
+def _put(out: np.ndarray, rows: np.ndarray, whole: bool, value: np.ndarray) -> None:
+    """``out[rows] = value`` (``out`` C-contiguous), through :func:`_take`'s view when ``whole``."""
+    if whole:
+        _take(out, rows, whole)[...] = value
+    else:
+        out[rows] = value
 
 
 def _blocks(b: np.ndarray) -> np.ndarray:
