@@ -107,8 +107,13 @@ def to_i420(frame: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
     block (so thin coloured lines keep their colour):
     ``Cb = 128 + (224 / 255) 0.564 (B - Y')``, ``Cr = 128 + (224 / 255) 0.713 (R - Y')``
     with ``Y' = 0.299 R + 0.587 G + 0.114 B`` (OpenCV's full-range YCrCb, scaled).
-    ``out``, a C-contiguous ``(3h/2, w)`` ``uint8`` array, receives the planes
-    when given (no new picture).
+
+    Parameters
+    ----------
+    frame : ndarray of uint8, shape (h, w, 3)
+        The BGR frame (h and w even).
+    out : ndarray of uint8, shape (3h/2, w), optional
+        C-contiguous; receives the planes (no new picture is made).
     """
     h, w = frame.shape[:2]
     out = cv2.cvtColor(frame, cv2.COLOR_BGR2YUV_I420, dst=out)
