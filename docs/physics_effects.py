@@ -58,52 +58,27 @@ def grid() -> list[dict[str, Any]]:
     after 0), the 50-evader case's first, seed by seed, so that an
     interrupted study has whole seeds.
     """
-    runs = []
-    for cell in CELLS:
-        for backend in ("physics", "kinematic"):
-            runs.append(
-                {
-                    "case": cell,
-                    "backend": backend,
-                    "radius": 0.4 if backend == "physics" else None,
-                    "v_max": 4.0,
-                    "seed": 0,
-                }
-            )
+    runs = [_record(cell, backend, 4.0) for cell in CELLS for backend in ("physics", "kinematic")]
     for case in CASES:
         # the kinematic reference and the radius sweep first, then v_max (3 m/s last)
-        runs.append({"case": case, "backend": "kinematic", "radius": None, "v_max": 4.0, "seed": 0})
-        for r in RADII:
-            runs.append({"case": case, "backend": "physics", "radius": r, "v_max": 4.0, "seed": 0})
+        runs.append(_record(case, "kinematic", 4.0))
+        runs += [_record(case, "physics", 4.0, radius=r) for r in RADII]
         for v in sorted((v for v in V_MAX if v != 4.0), key=lambda v: v == 3.0):
-            runs.append({"case": case, "backend": "physics", "radius": 0.4, "v_max": v, "seed": 0})
-            runs.append({"case": case, "backend": "kinematic", "radius": None, "v_max": v, "seed": 0})
+            runs += [_record(case, "physics", v), _record(case, "kinematic", v)]
         if case.startswith("inverse m=50"):
-            for name in VARIANTS:
-                runs.append(
-                    {
-                        "case": case,
-                        "backend": "physics",
-                        "radius": 0.4,
-                        "v_max": 4.0,
-                        "seed": 0,
-                        "variant": name,
-                    }
-                )
+            runs += [_record(case, "physics", 4.0, variant=name) for name in VARIANTS]
     for case in CASES:
         for seed in SEEDS[1:]:
-            for v in V_MAX:
-                for backend in ("physics", "kinematic"):
-                    runs.append(
-                        {
-                            "case": case,
-                            "backend": backend,
-                            "radius": 0.4 if backend == "physics" else None,
-                            "v_max": v,
-                            "seed": seed,
-                        }
-                    )
+            runs += [_record(case, b, v, seed) for v in V_MAX for b in ("physics", "kinematic")]
     return runs
+
+
+def _record(
+    case: str, backend: str, v_max: float, seed: int = 0, radius: float = 0.4, **extra: str
+) -> dict[str, Any]:
+    """One run of the study (``radius`` is the physics world's; a kinematic run has None)."""
+    r = radius if backend == "physics" else None
+    return {"case": case, "backend": backend, "radius": r, "v_max": v_max, "seed": seed, **extra}
 
 
 def _seed(run: dict[str, Any]) -> int:
