@@ -172,17 +172,21 @@ def _series(recs, case, backend, seed=None, **fixed):
     ]
 
 
+def _sweep(recs, case, backend):
+    """The v_max sweep's records of one case and backend, every seed (physics at radius 0.4 m)."""
+    fixed = {"radius": 0.4} if backend == "physics" else {}
+    return [r for r in _series(recs, case, backend, **fixed) if r["v_max"] in V_MAX]
+
+
 def seed_stats(recs, case, backend, metric):
     """The v_max sweep of one case and backend over its seeds.
 
     Returns ``[(v_max, mean, min, max, seeds), ...]`` sorted by v_max, with
     ``seeds`` the sorted seeds present at that v_max (physics at radius 0.4 m).
     """
-    fixed = {"radius": 0.4} if backend == "physics" else {}
     by_v: dict[float, dict[int, float]] = {}
-    for r in _series(recs, case, backend, **fixed):
-        if r["v_max"] in V_MAX:
-            by_v.setdefault(r["v_max"], {})[_seed(r)] = r["metrics"][metric]
+    for r in _sweep(recs, case, backend):
+        by_v.setdefault(r["v_max"], {})[_seed(r)] = r["metrics"][metric]
     out = []
     for v in sorted(by_v):
         vals = list(by_v[v].values())
@@ -262,8 +266,7 @@ def _plot_vmax(recs, plt) -> None:
                     ms=5,
                     label=f"{backend}: mean",
                 )
-                fixed = {"radius": 0.4} if backend == "physics" else {}
-                runs = [r for r in _series(recs, case, backend, **fixed) if r["v_max"] in V_MAX]
+                runs = _sweep(recs, case, backend)
                 ax.plot(
                     [r["v_max"] + style["dx"] for r in runs],
                     [r["metrics"][metric] for r in runs],
@@ -355,8 +358,7 @@ def cmd_plot() -> None:
     for case in CASES:
         for v in V_MAX:
             for backend in ("physics", "kinematic"):
-                fixed = {"radius": 0.4} if backend == "physics" else {}
-                runs = sorted(_series(recs, case, backend, v_max=v, **fixed), key=_seed)
+                runs = sorted((r for r in _sweep(recs, case, backend) if r["v_max"] == v), key=_seed)
                 if not runs:
                     continue
                 cells = []
