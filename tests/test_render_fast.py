@@ -128,7 +128,7 @@ def test_encoder_pictures_are_to_i420(w, h):
     cc.options = {"crf": "23", "preset": "ultrafast", "threads": "1", "x264-params": "stitchable=1"}
     want = []
     for i, f in enumerate(frames):
-        vf = av.VideoFrame.from_ndarray(to_i420(f).copy(), format="yuv420p")
+        vf = av.VideoFrame.from_ndarray(to_i420(f), format="yuv420p")
         vf.pts, vf.time_base = i, cc.time_base
         want += [bytes(p) for p in cc.encode(vf)]
     want += [bytes(p) for p in cc.encode(None)]

@@ -10,7 +10,7 @@ with a ``prepare`` function (the H.264 writer's conversion to YUV 4:2:0) has
 it applied in the workers too, and gets the results by ``write_prepared``.
 An H.264 video (a sink with ``write_segment``) is painted and encoded in
 the workers in segments of consecutive frames (:class:`SegmentPool`): each
-worker converts its frames straight into the encoder's pictures, encodes them with libx264 in one thread
+worker converts its frames into the one picture buffer libx264 reads, encodes them with libx264 in one thread
 (:func:`~physherd.render.video.encode_segment`) and hands back packets, which
 the calling process muxes into one stream in order; no frame crosses between
 processes.

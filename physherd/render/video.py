@@ -190,9 +190,9 @@ def encode_segment(frames: Iterable[np.ndarray], start: int, spec: SegmentSpec) 
     Parameters
     ----------
     frames : iterable of ndarray
-        The BGR ``uint8`` frames, in order (each converted by :func:`to_i420`'s
-        rule straight into the encoder's picture; a frame may be overwritten
-        once the next one is asked for).
+        The BGR ``uint8`` frames, in order (each converted by :func:`to_i420` into
+        the one picture buffer libx264 reads; a frame may be overwritten once
+        the next one is asked for).
     start : int
         Index of the first frame in the video (its presentation time, in frames).
     spec : SegmentSpec
