@@ -164,15 +164,18 @@ def parse_range(text: str) -> tuple[int, int]:
 
 
 def kernel_applies(s: Scenario) -> bool:
-    """Whether the compiled benchmark episode runs ``s`` exactly as the simulation loop would.
+    """Whether a compiled benchmark episode runs ``s`` as the simulation loop would.
 
-    The benchmark's targets and the ``lama`` herders in the kinematic world,
-    holonomic robots with no acceleration limit, a fixed goal, and runs that
-    end at the first all-in instant.
+    The benchmark's targets in the kinematic world with the ``lama`` herders
+    or Strömbom's without noise, holonomic robots with no acceleration limit,
+    a fixed goal, and runs that end at the first all-in instant.
     """
+    rule = s.controller.kind == "lama" or (
+        s.controller.kind == "strombom" and not CONTROLLERS.read("strombom", s.controller)["noise"]
+    )
     return (
         s.herd.model == "brownian"
-        and s.controller.kind == "lama"
+        and rule
         and s.backend == "kinematic"
         and s.robot.model == "holonomic"
         and not s.robot.a_max
@@ -203,14 +206,28 @@ def _episode_metrics(s: Scenario, result: tuple[float, int, int, float], wall: f
     }
 
 
+def _herders_kernel(s: Scenario) -> tuple[int, np.ndarray]:
+    """The compiled episode's ``kind`` and gains vector of the scenario's herders."""
+    from .evaders import benchmark_kernels as bk
+
+    if s.controller.kind == "lama":
+        from controllers.lama import LamaGains, kernel_gains
+
+        return bk.LAMA, kernel_gains(LamaGains(**CONTROLLERS.read("lama", s.controller)))
+    from controllers.strombom import StrombomGains
+    from controllers.strombom_kernels import kernel_gains as strombom_gains
+
+    gains = StrombomGains(**CONTROLLERS.read("strombom", s.controller))
+    return bk.STROMBOM, strombom_gains(gains, s.herders.v_max, s.herd.count)
+
+
 def run_episode_of(s: Scenario) -> dict[str, Any]:
     """Run ``s`` as one compiled benchmark episode (:func:`kernel_applies`); its metrics.
 
     The initial state is the simulation's own (:func:`~physherd.simulation.initial_state`,
-    same generator, same draws), so the episode is the single run's, bit for bit.
+    same generator, same draws), so the episode is the single run's, bit for bit
+    (Strömbom's: up to its angles' last bit, :mod:`controllers.strombom_kernels`).
     """
-    from controllers.lama import LamaGains, kernel_gains
-
     from .evaders.benchmark_kernels import run_episode
     from .evaders.brownian import target_parameters
     from .simulation import initial_state
@@ -218,18 +235,20 @@ def run_episode_of(s: Scenario) -> dict[str, Any]:
     start = time.perf_counter()
     rng = np.random.default_rng(s.seed)
     x, u, _ = initial_state(s, rng)
-    herders = kernel_gains(LamaGains(**CONTROLLERS.read("lama", s.controller)))
+    kind, herders = _herders_kernel(s)
     goal = np.asarray(s.reference.position, dtype=float)
     result = run_episode(
         np.ascontiguousarray(x),
         np.ascontiguousarray(u),
         rng,
         target_parameters(s.herd),
+        kind,
         herders,
         goal,
         s.metrics.goal_radius,
         s.dt,
         s.steps,
+        np.array([s.herd.v_max, s.herders.v_max]),
     )
     return _episode_metrics(s, result, time.perf_counter() - start)
 

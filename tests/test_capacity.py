@@ -102,17 +102,101 @@ def test_lama_clips_componentwise_keeps_the_region_and_idles_at_the_goal():
     assert sel[1] == -1 and v[1] == pytest.approx([0.0, 0.0])  # idle within rho_g = 5 m: stays
 
 
-def test_compiled_episode_is_the_simulation_loop_bit_for_bit(base):
-    s = base.replace({"herd.count": 25, "herders.count": 2, "seed": 7, "duration": 10.0})
+def _episode(s):
+    """The compiled episode of ``s`` from the simulation's initial state: (result, x, u)."""
+    rng = np.random.default_rng(s.seed)
+    x, u, _ = initial_state(s, rng)
+    kind, gains = capacity._herders_kernel(s)
+    limits = np.array([s.herd.v_max, s.herders.v_max])
+    out = run_episode(
+        x, u, rng, target_parameters(s.herd), kind, gains, np.zeros(2), 5.0, s.dt, s.steps, limits
+    )
+    return out, x, u
+
+
+def _same_run(s):
     sim = Simulation(s)
     result = sim.run()
-    rng = np.random.default_rng(7)
-    x, u, _ = initial_state(s, rng)
-    gains = kernel_gains(LamaGains())
-    out = run_episode(x, u, rng, target_parameters(s.herd), gains, np.zeros(2), 5.0, s.dt, s.steps)
-    assert result.metrics["steps"] == s.steps and out[2] == s.steps
+    out, x, u = _episode(s)
+    assert result.metrics["steps"] == out[2]
     assert np.array_equal(x, sim.world.evaders) and np.array_equal(u, sim.world.herders)
     assert out[0] == result.metrics["chi_best"] and out[3] == result.metrics["chi_final"]
+
+
+# herders.v_max 6 m/s binds on the lama command (up to 8 sqrt(2) m/s): the episode saturates as the robots do
+@pytest.mark.parametrize("v_max", [12.0, 6.0])
+def test_compiled_episode_is_the_simulation_loop_bit_for_bit(base, v_max):
+    s = base.replace(
+        {"herd.count": 25, "herders.count": 2, "seed": 7, "duration": 10.0, "herders.v_max": v_max}
+    )
+    assert capacity.kernel_applies(s)
+    _same_run(s)
+
+
+@pytest.fixture
+def libm_atan2(base, monkeypatch):
+    """numpy's arctan2 (also np.angle's) replaced by the C library's, which the compiled kernels call.
+
+    The kernels are compiled first: numba reads numpy's ufuncs when it first types one.
+    """
+    import math
+
+    import numpy.lib._function_base_impl as impl
+
+    _episode(
+        base.replace({"controller.kind": "strombom", "herd.count": 4, "herders.count": 2, "duration": 0.1})
+    )
+    libm = np.vectorize(math.atan2, otypes=[float])
+    monkeypatch.setattr(np, "arctan2", libm)
+    monkeypatch.setattr(impl, "arctan2", libm)
+
+
+# the last case (r_a 3 m, hold radius 30 m) holds in 29 of its 800 periods and changes state 13
+# times (measured through the loop): the hold's state is carried across periods
+@pytest.mark.parametrize(
+    ("m", "n", "seed", "r_a", "hold"), [(25, 3, 7, 1.25, 0.0), (40, 5, 3, 1.25, 0.0), (16, 4, 1, 3.0, 30.0)]
+)
+def test_compiled_strombom_episode_is_the_loop_with_the_c_librarys_atan2(
+    base, libm_atan2, m, n, seed, r_a, hold
+):
+    s = base.replace(
+        {
+            "herd.count": m,
+            "herders.count": n,
+            "seed": seed,
+            "duration": 40.0,
+            "controller.kind": "strombom",
+            "controller.strombom_r_a": r_a,
+            "controller.strombom_stop_factor": 1.0,
+            "controller.strombom_hold_radius": hold,
+            "controller.strombom_hold_distance": 8.0,
+        }
+    )
+    assert capacity.kernel_applies(s)
+    _same_run(s)
+
+
+def test_strombom_kernel_gives_the_rule_on_random_states(libm_atan2):
+    from controllers.strombom import StrombomController, StrombomGains
+    from controllers.strombom_kernels import kernel_gains, strombom_velocity
+
+    rng = np.random.default_rng(3)
+    for trial in range(200):
+        m, n = int(rng.integers(1, 40)), int(rng.integers(1, 7))
+        x, u = rng.normal(0, 8, (m, 2)), rng.normal(0, 15, (n, 2))
+        gains = StrombomGains(hold_radius=float(rng.choice([0.0, 40.0])), resume_collect=bool(trial % 2))
+        ctrl = StrombomController(gains, v_max=8.0)
+        ctrl.holding = bool(trial % 3 == 0)
+        out = np.empty((n, 2))
+        holding = strombom_velocity(x, u, np.zeros(2), kernel_gains(gains, 8.0, m), ctrl.holding, out)
+        assert np.array_equal(out, ctrl.velocity(x, u, np.zeros(2))) and holding == ctrl.holding
+
+
+def test_noisy_strombom_and_other_controllers_run_through_the_loop(base):
+    s = base.replace({"controller.kind": "strombom"})
+    assert capacity.kernel_applies(s)
+    assert not capacity.kernel_applies(s.replace({"controller.strombom_noise": 0.3}))
+    assert not capacity.kernel_applies(s.replace({"controller.kind": "implicit"}))
 
 
 def test_run_stops_complete_at_the_first_all_in_instant(base):

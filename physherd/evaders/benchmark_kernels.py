@@ -13,8 +13,10 @@ the unit vectors, c the region's centre and a its half side (no clipping for
 a = 0).  :func:`target_velocity` returns that displacement divided by T (the
 world's Euler step ``x + T v`` then lands on it); :func:`run_episode` runs a
 whole episode of the benchmark with the ``lama`` herders
-(:mod:`controllers.lama_kernels`) in one call, with exactly the single run's
-arithmetic and draws, so that both give the same run bit for bit.
+(:mod:`controllers.lama_kernels`) or Strömbom's shepherds without noise
+(:mod:`controllers.strombom_kernels`) in one call, with exactly the single
+run's arithmetic and draws, so that both give the same run bit for bit (for
+Strömbom's, up to the last bit of its angles: that module's docstring).
 
 This module needs numba; it is imported only when a benchmark herd is built
 or a capacity search runs (never by ``import physherd``).  :func:`run_episode`
@@ -31,8 +33,9 @@ import numpy as np
 from numba import njit
 
 from controllers.lama_kernels import lama_velocity
+from controllers.strombom_kernels import saturate_row, strombom_velocity
 
-__all__ = ["target_velocity", "run_episode", "goal_count"]
+__all__ = ["target_velocity", "run_episode", "goal_count", "LAMA", "STROMBOM"]
 
 
 @njit(cache=True)
@@ -104,33 +107,45 @@ def goal_count(x: np.ndarray, goal: np.ndarray, rho: float) -> int:
 
 
 @njit(cache=True)
-def _advance(x: np.ndarray, v: np.ndarray, dt: float) -> None:
-    """``x <- x + T v`` in place (the kinematic world's Euler step)."""
+def _advance(x: np.ndarray, v: np.ndarray, dt: float, v_max: float) -> None:
+    """``x <- x + T sat(v, v_max)`` in place, ``v`` saturated in place (the kinematic world's Euler step)."""
     for j in range(x.shape[0]):
-        x[j, 0] = x[j, 0] + dt * v[j, 0]
-        x[j, 1] = x[j, 1] + dt * v[j, 1]
+        vx, vy = saturate_row(v[j, 0], v[j, 1], v_max)
+        v[j, 0], v[j, 1] = vx, vy
+        x[j, 0] = x[j, 0] + dt * vx
+        x[j, 1] = x[j, 1] + dt * vy
 
 
-@njit(cache=False)  # numba's cache would not see a change in controllers/lama_kernels.py
+#: ``kind`` of :func:`run_episode`: the herders' rule.
+LAMA, STROMBOM = 0, 1
+
+
+@njit(cache=False)  # numba's cache would not see a change in the herders' kernels' modules
 def run_episode(
     x: np.ndarray,
     u: np.ndarray,
     rng: np.random.Generator,
     targets: np.ndarray,
+    kind: int,
     herders: np.ndarray,
     goal: np.ndarray,
     rho: float,
     dt: float,
     steps: int,
+    limits: np.ndarray,
 ) -> tuple[float, int, int, float]:
-    """One benchmark episode, in place on ``x`` and ``u``: the lama herders and the targets.
+    """One benchmark episode, in place on ``x`` and ``u``: the herders' rule and the targets.
 
     At each instant k = 0..steps, chi = goal_count / m is scored; the episode
     stops at the first instant with every target within rho of the goal.
     Otherwise the herders' command is computed from the positions at k
-    (:func:`~controllers.lama_kernels.lama_velocity`, ``herders`` its gains),
+    (``kind`` :data:`LAMA`: :func:`~controllers.lama_kernels.lama_velocity`;
+    :data:`STROMBOM`: :func:`~controllers.strombom_kernels.strombom_velocity`,
+    which carries its hold from period to period; ``herders`` its gains),
     the targets' step from the same positions (:func:`target_velocity`,
-    ``targets`` its parameters), and both advance by ``x + T v``.
+    ``targets`` its parameters), and both advance by ``x + T sat(v, v_max)``
+    with ``limits`` = (the herd's v_max, the herders' v_max), as the
+    kinematic world and the holonomic robots do.
 
     Returns
     -------
@@ -146,7 +161,7 @@ def run_episode(
     m, n = x.shape[0], u.shape[0]
     vx, vu = np.empty((m, 2)), np.empty((n, 2))
     selected = np.empty(n, dtype=np.int64)
-    best, chi = 0.0, 0.0
+    best, chi, holding = 0.0, 0.0, False
     for k in range(steps + 1):
         inside = goal_count(x, goal, rho)
         chi = inside / m
@@ -155,8 +170,11 @@ def run_episode(
             return best, k, k, chi
         if k == steps:
             break
-        lama_velocity(x, u, goal, herders, dt, vu, selected)
+        if kind == LAMA:
+            lama_velocity(x, u, goal, herders, dt, vu, selected)
+        else:
+            holding = strombom_velocity(x, u, goal, herders, holding, vu)
         target_velocity(x, u, rng, targets, dt, vx)
-        _advance(x, vx, dt)
-        _advance(u, vu, dt)
+        _advance(x, vx, dt, limits[0])
+        _advance(u, vu, dt, limits[1])
     return best, -1, steps, chi
