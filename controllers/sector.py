@@ -37,7 +37,14 @@ from .interface import Command, EvaderModel, Observation
 from .registry import CONTROLLERS, Parameter, register_controller
 from .strombom import gain_parameters, target_assignment
 
-__all__ = ["SectorGains", "sector_of", "sector_targets", "sector_velocity", "SectorController"]
+__all__ = [
+    "SectorGains",
+    "sector_start",
+    "sector_of",
+    "sector_targets",
+    "sector_velocity",
+    "SectorController",
+]
 
 
 @dataclass(frozen=True)
@@ -68,6 +75,20 @@ _DOCS = {
     "gain": ("1/s", "k_p of the herder's law udot = sat(k_p (P - u), v_max)"),
     "rest_radius": ("m", "distance from x* of the rest point of a herder with no target"),
 }
+
+
+def sector_start(u: np.ndarray, goal: np.ndarray) -> float:
+    """``phi_0 = bearing(u_0 - x*) - pi / n``: sector 0 centred on the first herder's bearing [rad].
+
+    Parameters
+    ----------
+    u : ndarray, shape (n, 2)
+        Herder positions [m].
+    goal : ndarray, shape (2,)
+        x* [m].
+    """
+    first = u[0] - goal
+    return float(np.arctan2(first[1], first[0])) - np.pi / len(u)
 
 
 def sector_of(points: np.ndarray, goal: np.ndarray, n: int, phi0: float) -> np.ndarray:
@@ -154,8 +175,7 @@ class SectorController:
     def velocity(self, x: np.ndarray, u: np.ndarray, goal: np.ndarray) -> np.ndarray:
         """Herder velocities [m/s] for evaders ``x``, herders ``u`` and goal x*."""
         if self.phi0 is None:
-            first = u[0] - goal
-            self.phi0 = float(np.arctan2(first[1], first[0])) - np.pi / len(u)
+            self.phi0 = sector_start(u, goal)
         v, self.targets_, self.selected_ = sector_velocity(x, u, goal, self.phi0, self.v_max, self.gains)
         return v
 

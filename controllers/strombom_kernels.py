@@ -37,9 +37,10 @@ import math
 import numpy as np
 from numba import njit
 
+from .geometry_kernels import saturate_row
 from .strombom import StrombomGains
 
-__all__ = ["strombom_velocity", "kernel_gains", "saturate_row"]
+__all__ = ["strombom_velocity", "kernel_gains"]
 
 
 def kernel_gains(g: StrombomGains, v_max: float, m: int) -> np.ndarray:
@@ -81,14 +82,6 @@ def kernel_gains(g: StrombomGains, v_max: float, m: int) -> np.ndarray:
 def _wrap(d: float) -> float:
     """``np.angle(np.exp(1j d))``: d wrapped to (-pi, pi]."""
     return math.atan2(math.sin(d), math.cos(d))
-
-
-@njit(cache=True)
-def saturate_row(vx: float, vy: float, v_max: float) -> tuple[float, float]:
-    """:func:`controllers.geometry.saturate` of one row."""
-    speed = math.sqrt(vx * vx + vy * vy)
-    scale = v_max / speed if speed > v_max else 1.0
-    return vx * scale, vy * scale
 
 
 @njit(cache=True)

@@ -166,11 +166,11 @@ def parse_range(text: str) -> tuple[int, int]:
 def kernel_applies(s: Scenario) -> bool:
     """Whether a compiled benchmark episode runs ``s`` as the simulation loop would.
 
-    The benchmark's targets in the kinematic world with the ``lama`` herders
-    or Strömbom's without noise, holonomic robots with no acceleration limit,
+    The benchmark's targets in the kinematic world with the ``lama`` or
+    ``sector`` herders or Strömbom's without noise, holonomic robots with no acceleration limit,
     a fixed goal, and runs that end at the first all-in instant.
     """
-    rule = s.controller.kind == "lama" or (
+    rule = s.controller.kind in ("lama", "sector") or (
         s.controller.kind == "strombom" and not CONTROLLERS.read("strombom", s.controller)["noise"]
     )
     return (
@@ -206,19 +206,25 @@ def _episode_metrics(s: Scenario, result: tuple[float, int, int, float], wall: f
     }
 
 
-def _herders_kernel(s: Scenario) -> tuple[int, np.ndarray]:
-    """The compiled episode's ``kind`` and gains vector of the scenario's herders."""
+def _herders_kernel(s: Scenario, u: np.ndarray) -> tuple[int, np.ndarray]:
+    """The compiled episode's ``kind`` and gains vector of the scenario's herders, at positions ``u``."""
     from .evaders import benchmark_kernels as bk
 
-    if s.controller.kind == "lama":
+    kind, values = s.controller.kind, CONTROLLERS.read(s.controller.kind, s.controller)
+    if kind == "lama":
         from controllers.lama import LamaGains, kernel_gains
 
-        return bk.LAMA, kernel_gains(LamaGains(**CONTROLLERS.read("lama", s.controller)))
+        return bk.LAMA, kernel_gains(LamaGains(**values))
+    if kind == "sector":
+        from controllers.sector import SectorGains, sector_start
+        from controllers.sector_kernels import kernel_gains as sector_gains
+
+        phi0 = sector_start(u, np.asarray(s.reference.position, dtype=float))
+        return bk.SECTOR, sector_gains(SectorGains(**values), s.herders.v_max, phi0)
     from controllers.strombom import StrombomGains
     from controllers.strombom_kernels import kernel_gains as strombom_gains
 
-    gains = StrombomGains(**CONTROLLERS.read("strombom", s.controller))
-    return bk.STROMBOM, strombom_gains(gains, s.herders.v_max, s.herd.count)
+    return bk.STROMBOM, strombom_gains(StrombomGains(**values), s.herders.v_max, s.herd.count)
 
 
 def run_episode_of(s: Scenario) -> dict[str, Any]:
@@ -226,7 +232,7 @@ def run_episode_of(s: Scenario) -> dict[str, Any]:
 
     The initial state is the simulation's own (:func:`~physherd.simulation.initial_state`,
     same generator, same draws), so the episode is the single run's, bit for bit
-    (Strömbom's: up to its angles' last bit, :mod:`controllers.strombom_kernels`).
+    (Strömbom's and the sectors': up to their angles' last bit, :mod:`controllers.strombom_kernels`).
     """
     from .evaders.benchmark_kernels import run_episode
     from .evaders.brownian import target_parameters
@@ -235,7 +241,7 @@ def run_episode_of(s: Scenario) -> dict[str, Any]:
     start = time.perf_counter()
     rng = np.random.default_rng(s.seed)
     x, u, _ = initial_state(s, rng)
-    kind, herders = _herders_kernel(s)
+    kind, herders = _herders_kernel(s, u)
     goal = np.asarray(s.reference.position, dtype=float)
     result = run_episode(
         np.ascontiguousarray(x),

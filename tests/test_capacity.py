@@ -106,7 +106,7 @@ def _episode(s):
     """The compiled episode of ``s`` from the simulation's initial state: (result, x, u)."""
     rng = np.random.default_rng(s.seed)
     x, u, _ = initial_state(s, rng)
-    kind, gains = capacity._herders_kernel(s)
+    kind, gains = capacity._herders_kernel(s, u)
     limits = np.array([s.herd.v_max, s.herders.v_max])
     out = run_episode(
         x, u, rng, target_parameters(s.herd), kind, gains, np.zeros(2), 5.0, s.dt, s.steps, limits
@@ -192,10 +192,45 @@ def test_strombom_kernel_gives_the_rule_on_random_states(libm_atan2):
         assert np.array_equal(out, ctrl.velocity(x, u, np.zeros(2))) and holding == ctrl.holding
 
 
+@pytest.mark.parametrize(("m", "n", "seed"), [(25, 3, 7), (64, 6, 2)])
+def test_compiled_sector_episode_is_the_loop_with_the_c_librarys_atan2(base, libm_atan2, m, n, seed):
+    s = base.replace(
+        {
+            "herd.count": m,
+            "herders.count": n,
+            "seed": seed,
+            "duration": 40.0,
+            "controller.kind": "sector",
+            "controller.sector_goal_radius": 5.0,
+            "controller.sector_standoff": 1.25,
+            "controller.sector_gain": 5.0,
+            "controller.sector_rest_radius": 10.0,
+        }
+    )
+    assert capacity.kernel_applies(s)
+    _same_run(s)
+
+
+def test_sector_kernel_gives_the_rule_on_random_states(libm_atan2):
+    from controllers.sector import SectorController, SectorGains, sector_start
+    from controllers.sector_kernels import kernel_gains, sector_velocity
+
+    rng = np.random.default_rng(5)
+    for _ in range(200):
+        m, n = int(rng.integers(1, 40)), int(rng.integers(1, 7))
+        x, u, goal = rng.normal(0, 12, (m, 2)), rng.normal(0, 15, (n, 2)), rng.normal(0, 2, 2)
+        gains = SectorGains(goal_radius=float(rng.uniform(0, 10)), standoff=1.25, gain=5.0, rest_radius=10.0)
+        ctrl = SectorController(gains, v_max=8.0)
+        out = np.empty((n, 2))
+        sector_velocity(x, u, goal, kernel_gains(gains, 8.0, sector_start(u, goal)), out)
+        assert np.array_equal(out, ctrl.velocity(x, u, goal))
+
+
 def test_noisy_strombom_and_other_controllers_run_through_the_loop(base):
     s = base.replace({"controller.kind": "strombom"})
     assert capacity.kernel_applies(s)
     assert not capacity.kernel_applies(s.replace({"controller.strombom_noise": 0.3}))
+    assert capacity.kernel_applies(s.replace({"controller.kind": "sector"}))
     assert not capacity.kernel_applies(s.replace({"controller.kind": "implicit"}))
 
 

@@ -13,10 +13,11 @@ the unit vectors, c the region's centre and a its half side (no clipping for
 a = 0).  :func:`target_velocity` returns that displacement divided by T (the
 world's Euler step ``x + T v`` then lands on it); :func:`run_episode` runs a
 whole episode of the benchmark with the ``lama`` herders
-(:mod:`controllers.lama_kernels`) or Strömbom's shepherds without noise
-(:mod:`controllers.strombom_kernels`) in one call, with exactly the single
+(:mod:`controllers.lama_kernels`), Strömbom's shepherds without noise
+(:mod:`controllers.strombom_kernels`) or the static-sector herders
+(:mod:`controllers.sector_kernels`) in one call, with exactly the single
 run's arithmetic and draws, so that both give the same run bit for bit (for
-Strömbom's, up to the last bit of its angles: that module's docstring).
+the last two, up to the last bit of their angles: their modules' docstrings).
 
 This module needs numba; it is imported only when a benchmark herd is built
 or a capacity search runs (never by ``import physherd``).  :func:`run_episode`
@@ -32,10 +33,12 @@ import math
 import numpy as np
 from numba import njit
 
+from controllers.geometry_kernels import saturate_row
 from controllers.lama_kernels import lama_velocity
-from controllers.strombom_kernels import saturate_row, strombom_velocity
+from controllers.sector_kernels import sector_velocity
+from controllers.strombom_kernels import strombom_velocity
 
-__all__ = ["target_velocity", "run_episode", "goal_count", "LAMA", "STROMBOM"]
+__all__ = ["target_velocity", "run_episode", "goal_count", "LAMA", "STROMBOM", "SECTOR"]
 
 
 @njit(cache=True)
@@ -117,7 +120,7 @@ def _advance(x: np.ndarray, v: np.ndarray, dt: float, v_max: float) -> None:
 
 
 #: ``kind`` of :func:`run_episode`: the herders' rule.
-LAMA, STROMBOM = 0, 1
+LAMA, STROMBOM, SECTOR = 0, 1, 2
 
 
 @njit(cache=False)  # numba's cache would not see a change in the herders' kernels' modules
@@ -141,7 +144,8 @@ def run_episode(
     Otherwise the herders' command is computed from the positions at k
     (``kind`` :data:`LAMA`: :func:`~controllers.lama_kernels.lama_velocity`;
     :data:`STROMBOM`: :func:`~controllers.strombom_kernels.strombom_velocity`,
-    which carries its hold from period to period; ``herders`` its gains),
+    which carries its hold from period to period; :data:`SECTOR`:
+    :func:`~controllers.sector_kernels.sector_velocity`; ``herders`` its gains),
     the targets' step from the same positions (:func:`target_velocity`,
     ``targets`` its parameters), and both advance by ``x + T sat(v, v_max)``
     with ``limits`` = (the herd's v_max, the herders' v_max), as the
@@ -172,8 +176,10 @@ def run_episode(
             break
         if kind == LAMA:
             lama_velocity(x, u, goal, herders, dt, vu, selected)
-        else:
+        elif kind == STROMBOM:
             holding = strombom_velocity(x, u, goal, herders, holding, vu)
+        else:
+            sector_velocity(x, u, goal, herders, vu)
         target_velocity(x, u, rng, targets, dt, vx)
         _advance(x, vx, dt, limits[0])
         _advance(u, vu, dt, limits[1])
