@@ -66,16 +66,14 @@ def sector_velocity(
 
     Parameters
     ----------
-    x : ndarray, shape (m, 2)
-        Evader positions [m].
-    u : ndarray, shape (n, 2)
-        Herder positions [m].
+    x, u : ndarray, shapes (m, 2) and (n, 2)
+        Evader and herder positions [m].
     goal : ndarray, shape (2,)
-        x* [m].
+        x*, the sectors' apex [m].
     g : ndarray, shape (6,)
-        :func:`kernel_gains`.
+        rho_g, xi, k_p, r_w, v_max and phi_0 (:func:`kernel_gains`).
     velocity : ndarray, shape (n, 2)
-        Output.
+        Output: ``sat(k_p (P_k - u_k), v_max)``.
     """
     n = u.shape[0]
     pick = np.zeros(n, dtype=np.int64)

@@ -166,10 +166,8 @@ def strombom_velocity(
 
     Parameters
     ----------
-    x : ndarray, shape (m, 2)
-        Evader positions [m].
-    u : ndarray, shape (n, 2)
-        Herder positions [m].
+    x, u : ndarray, shapes (m, 2) and (n, 2)
+        Evader and herder positions [m].
     goal : ndarray, shape (2,)
         x* [m].
     g : ndarray, shape (12,)

@@ -18,7 +18,8 @@ M's answer, walks by doubling steps to a bracket (a failing and a passing N)
 and bisects it (:func:`smallest_passing`); ``grid=True`` maps every cell.
 Runs go through the compiled benchmark episodes
 (:func:`physherd.evaders.benchmark_kernels.run_episode`) when the scenario is
-the benchmark with the ``lama`` herders, else through the sweep's executors;
+the benchmark with the ``lama`` or ``sector`` herders or Strömbom's without
+noise (:func:`kernel_applies`), else through the sweep's executors;
 either way one folder per run (``DIR/runs/<run name>/metrics.json``, written
 atomically), and finished runs are never redone, so an interrupted search
 resumes where it stopped.

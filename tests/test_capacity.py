@@ -151,27 +151,36 @@ def libm_atan2(base, monkeypatch):
     monkeypatch.setattr(impl, "arctan2", libm)
 
 
-# the last case (r_a 3 m, hold radius 30 m) holds in 29 of its 800 periods and changes state 13
+_STROMBOM = {
+    "controller.kind": "strombom",
+    "controller.strombom_stop_factor": 1.0,
+    "controller.strombom_hold_distance": 8.0,
+}
+_SECTOR = {
+    "controller.kind": "sector",
+    "controller.sector_goal_radius": 5.0,
+    "controller.sector_standoff": 1.25,
+    "controller.sector_gain": 5.0,
+    "controller.sector_rest_radius": 10.0,
+}
+
+
+# the third case (r_a 3 m, hold radius 30 m) holds in 29 of its 800 periods and changes state 13
 # times (measured through the loop): the hold's state is carried across periods
 @pytest.mark.parametrize(
-    ("m", "n", "seed", "r_a", "hold"), [(25, 3, 7, 1.25, 0.0), (40, 5, 3, 1.25, 0.0), (16, 4, 1, 3.0, 30.0)]
+    ("m", "n", "seed", "rule"),
+    [
+        (25, 3, 7, {**_STROMBOM, "controller.strombom_r_a": 1.25, "controller.strombom_hold_radius": 0.0}),
+        (40, 5, 3, {**_STROMBOM, "controller.strombom_r_a": 1.25, "controller.strombom_hold_radius": 0.0}),
+        (16, 4, 1, {**_STROMBOM, "controller.strombom_r_a": 3.0, "controller.strombom_hold_radius": 30.0}),
+        (25, 3, 7, _SECTOR),
+        (64, 6, 2, _SECTOR),
+    ],
 )
-def test_compiled_strombom_episode_is_the_loop_with_the_c_librarys_atan2(
-    base, libm_atan2, m, n, seed, r_a, hold
+def test_compiled_episode_of_an_angle_rule_is_the_loop_with_the_c_librarys_atan2(
+    base, libm_atan2, m, n, seed, rule
 ):
-    s = base.replace(
-        {
-            "herd.count": m,
-            "herders.count": n,
-            "seed": seed,
-            "duration": 40.0,
-            "controller.kind": "strombom",
-            "controller.strombom_r_a": r_a,
-            "controller.strombom_stop_factor": 1.0,
-            "controller.strombom_hold_radius": hold,
-            "controller.strombom_hold_distance": 8.0,
-        }
-    )
+    s = base.replace({"herd.count": m, "herders.count": n, "seed": seed, "duration": 40.0, **rule})
     assert capacity.kernel_applies(s)
     _same_run(s)
 
@@ -190,25 +199,6 @@ def test_strombom_kernel_gives_the_rule_on_random_states(libm_atan2):
         out = np.empty((n, 2))
         holding = strombom_velocity(x, u, np.zeros(2), kernel_gains(gains, 8.0, m), ctrl.holding, out)
         assert np.array_equal(out, ctrl.velocity(x, u, np.zeros(2))) and holding == ctrl.holding
-
-
-@pytest.mark.parametrize(("m", "n", "seed"), [(25, 3, 7), (64, 6, 2)])
-def test_compiled_sector_episode_is_the_loop_with_the_c_librarys_atan2(base, libm_atan2, m, n, seed):
-    s = base.replace(
-        {
-            "herd.count": m,
-            "herders.count": n,
-            "seed": seed,
-            "duration": 40.0,
-            "controller.kind": "sector",
-            "controller.sector_goal_radius": 5.0,
-            "controller.sector_standoff": 1.25,
-            "controller.sector_gain": 5.0,
-            "controller.sector_rest_radius": 10.0,
-        }
-    )
-    assert capacity.kernel_applies(s)
-    _same_run(s)
 
 
 def test_sector_kernel_gives_the_rule_on_random_states(libm_atan2):
