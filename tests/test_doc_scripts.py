@@ -49,6 +49,24 @@ def test_pushing_share_counts_targets_and_changes(tmp_path, herder_contact):
     assert f["switches_per_second"] == 0.0
     assert f["path_per_herder"] == (5.0 + 0.0) / 2  # herder 0 moves (0,0) -> (3,4)
     assert f["chi_end"] == 2 / 3  # at t = 1: targets 0 (5 m) and 2 (0 m) within 5 m of x* = 0
+    assert f["still_share"] == 1 / 2  # of the two (herder, interval) pairs, herder 1 stays at (10, 0)
+    assert f["outside_share"] == 0.0
+
+
+def test_figures_without_one_target_per_herder_and_outside_the_square(tmp_path, herder_contact):
+    # one herder at 30 m (outside the 50 m square) then at 0 m; two acted-on evaders per herder
+    np.savez(
+        tmp_path / "trajectory.npz",
+        t=np.array([0.0, 2.0]),
+        herders=np.array([[[30.0, 0.0]], [[0.0, 0.0]]]),
+        evaders=np.array([[[1.0, 0.0]], [[1.0, 0.0]]]),
+        controlled=np.array([[0, 0], [0, 0]], dtype=np.int32),
+        reference=np.zeros((2, 2)),
+    )
+    f = herder_contact(tmp_path, 5.0)
+    assert np.isnan(f["pushing_share"]) and np.isnan(f["switches_per_second"])
+    assert f["outside_share"] == 1 / 2 and f["still_share"] == 0.0  # 15 m/s between the instants
+    assert f["targets_pushed"] == 1 / 2 and f["path_per_herder"] == 30.0
 
 
 def test_vmas_compare_says_in_one_line_that_vmas_is_missing():
