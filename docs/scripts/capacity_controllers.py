@@ -40,7 +40,7 @@ def main() -> None:
     fig, ax = plt.subplots(figsize=(7.2, 5.0), dpi=120)
     top, xs, stacked = 0, [], 0
     for i, item in enumerate(args.folders):
-        name, folder = item.split("=", 1)
+        name, folder = item.rsplit("=", 1)
         meta = json.loads((Path(folder) / "frontier.json").read_text())
         hi = int(str(meta["herders_range"]).split("-")[-1])
         top = max(top, hi)
@@ -55,7 +55,7 @@ def main() -> None:
         if none:  # one row of open markers per folder above the range's top
             if found:
                 style.pop("label")
-            y = hi + 0.8 + 0.6 * stacked
+            y = hi + 0.9 + 0.9 * stacked
             ax.plot(
                 [math.sqrt(r["evaders"]) for r in none],
                 [y] * len(none),
@@ -74,9 +74,9 @@ def main() -> None:
             grid, [a * g + b for g in grid], style, lw=1.3, label=f"{label}: N = {a:.2f} sqrt(M) + {b:.2f}"
         )
     ax.axhline(top + 0.4, color="0.6", lw=0.8)
-    ax.text(grid[0] + 0.1, top + 0.8 + 0.6 * stacked, f"open markers: no N up to {top} meets it", fontsize=7)
+    ax.text(grid[0] + 0.1, top + 0.6 + 0.9 * stacked, f"open markers: no N up to {top} meets it", fontsize=7)
     ax.set_xlim(*grid)
-    ax.set_ylim(0, top + 1.6 + 0.6 * stacked)
+    ax.set_ylim(0, top + 1.6 + 0.9 * stacked)
     ax.set_xlabel("sqrt(M)  (M targets)")
     ax.set_ylabel("smallest N herders with mean best chi >= 0.99")
     ax.set_title("Herdability benchmark: the frontier of each controller", fontsize=10)
