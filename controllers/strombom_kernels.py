@@ -116,10 +116,16 @@ def _furthest(x: np.ndarray, cx: float, cy: float, slots: np.ndarray) -> tuple[n
 
 @njit(cache=True)
 def _targets(
-    x: np.ndarray, goal: np.ndarray, n: int, g: np.ndarray, targets: np.ndarray, collecting: np.ndarray
+    x: np.ndarray,
+    centre: tuple[float, float],
+    goal: np.ndarray,
+    n: int,
+    g: np.ndarray,
+    targets: np.ndarray,
+    collecting: np.ndarray,
 ) -> None:
-    """:func:`controllers.strombom.strombom_targets` into ``targets`` and ``collecting``."""
-    cx, cy = _centre(x)
+    """:func:`controllers.strombom.strombom_targets` into ``targets`` and ``collecting``, G = ``centre``."""
+    cx, cy = centre
     ax, ay = cx - goal[0], cy - goal[1]
     behind = math.atan2(ay, ax) if (ax != 0.0 or ay != 0.0) else 0.0
     slots = np.empty(n)
@@ -180,8 +186,8 @@ def strombom_velocity(
     n = u.shape[0]
     targets = np.empty((n, 2))
     collecting = np.empty(n, dtype=np.bool_)
-    _targets(x, goal, n, g, targets, collecting)
     cx, cy = _centre(x)
+    _targets(x, (cx, cy), goal, n, g, targets, collecting)
     for k in range(n):
         wx, wy = _detour(u[k, 0], u[k, 1], targets[k, 0], targets[k, 1], cx, cy)
         vx, vy = saturate_row((wx - u[k, 0]) / g[4], (wy - u[k, 1]) / g[4], g[8])
