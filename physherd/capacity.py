@@ -207,8 +207,8 @@ def _episode_metrics(s: Scenario, result: tuple[float, int, int, float], wall: f
     }
 
 
-def _herders_kernel(s: Scenario, u: np.ndarray) -> tuple[int, np.ndarray]:
-    """The compiled episode's ``kind`` and gains vector of the scenario's herders, at positions ``u``."""
+def _herders_kernel(s: Scenario, u: np.ndarray, goal: np.ndarray) -> tuple[int, np.ndarray]:
+    """The compiled episode's ``kind`` and gains vector of the scenario's herders, at positions ``u``, goal x*."""
     from .evaders import benchmark_kernels as bk
 
     kind, values = s.controller.kind, CONTROLLERS.read(s.controller.kind, s.controller)
@@ -220,7 +220,7 @@ def _herders_kernel(s: Scenario, u: np.ndarray) -> tuple[int, np.ndarray]:
         from controllers.sector import SectorGains, sector_start
         from controllers.sector_kernels import kernel_gains as sector_gains
 
-        phi0 = sector_start(u, np.asarray(s.reference.position, dtype=float))
+        phi0 = sector_start(u, goal)
         return bk.SECTOR, sector_gains(SectorGains(**values), s.herders.v_max, phi0)
     from controllers.strombom import StrombomGains
     from controllers.strombom_kernels import kernel_gains as strombom_gains
@@ -242,8 +242,8 @@ def run_episode_of(s: Scenario) -> dict[str, Any]:
     start = time.perf_counter()
     rng = np.random.default_rng(s.seed)
     x, u, _ = initial_state(s, rng)
-    kind, herders = _herders_kernel(s, u)
     goal = np.asarray(s.reference.position, dtype=float)
+    kind, herders = _herders_kernel(s, u, goal)
     result = run_episode(
         np.ascontiguousarray(x),
         np.ascontiguousarray(u),

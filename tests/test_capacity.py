@@ -106,7 +106,7 @@ def _episode(s):
     """The compiled episode of ``s`` from the simulation's initial state: (result, x, u)."""
     rng = np.random.default_rng(s.seed)
     x, u, _ = initial_state(s, rng)
-    kind, gains = capacity._herders_kernel(s, u)
+    kind, gains = capacity._herders_kernel(s, u, np.zeros(2))
     limits = np.array([s.herd.v_max, s.herders.v_max])
     out = run_episode(
         x, u, rng, target_parameters(s.herd), kind, gains, np.zeros(2), 5.0, s.dt, s.steps, limits
