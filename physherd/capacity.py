@@ -100,13 +100,18 @@ class Criterion:
         """Whether a cell of ``total`` seeds fails whatever its seeds not yet run give.
 
         ``all-in``: a run that was never all in; ``NAME>=X`` (chi metrics, at most
-        1): even with 1 from every remaining seed the mean stays below X; never
-        for ``green`` (L_mu and L_sigma are unbounded).
+        1): even with 1 from every remaining seed the mean stays below X;
+        ``green``: L_mu and L_sigma are never negative, so the seeds' means are at
+        least the known runs' sums over ``total``, and the cell fails once those
+        lower bounds are not green (Definition 1's colour only worsens as either
+        grows); a run with an undefined metric fails it too.
         """
         if self.kind == "all-in":
             return not self.passes(runs)
         if self.kind == "green":
-            return False
+            mu = sum(float(r["L_mu_paper"]) for r in runs) / total
+            sigma = sum(float(r["L_sigma_paper"]) for r in runs) / total
+            return classify(mu, sigma) != "green"
         known = sum(float(r[self.metric]) for r in runs)
         return (known + (total - len(runs))) / total < self.threshold
 
@@ -364,7 +369,7 @@ class CapacitySearch:
             raise ConfigError("--evaders is empty: give at least one herd size")
         if not self.seeds:
             raise ConfigError("--seeds is empty: give at least one seed")
-        if self.base.metrics.goal_radius <= 0:
+        if self.base.metrics.goal_radius <= 0 and self.criterion.kind != "green":
             raise ConfigError("the scenario has no goal (metrics.goal_radius)")
 
     def _tasks(self, m: int, n: int) -> list[RunTask]:

@@ -263,6 +263,12 @@ def test_criteria_parse_and_decide():
     assert a.passes([{"all_in_time": 3.0}]) and a.fails_surely([{"all_in_time": None}], 50)
     g = parse_criterion("green")
     assert g.passes([{"L_mu_paper": 0.1, "L_sigma_paper": 0.5}]) and not g.fails_surely([], 5)
+    # green's lower bounds: the sums over 5 seeds; 0.6 and 1.0 are Definition 1's cut-offs
+    assert not g.fails_surely([{"L_mu_paper": 2.9, "L_sigma_paper": 4.9}], 5)  # means >= 0.58, 0.98
+    assert g.fails_surely([{"L_mu_paper": 3.1, "L_sigma_paper": 0.0}], 5)  # L_mu mean >= 0.62
+    assert g.fails_surely([{"L_mu_paper": 0.0, "L_sigma_paper": 2.6}] * 2, 5)  # L_sigma mean >= 1.04
+    assert g.fails_surely([{"L_mu_paper": float("nan"), "L_sigma_paper": 0.0}], 5)
+    assert g.fails_surely([{"L_mu_paper": 0.0, "L_sigma_paper": float("inf")}], 5)
     for bad in ("chi_best>1", "x>=0.5", "chi_best>=nan", "", "greenish"):
         with pytest.raises(ConfigError):
             parse_criterion(bad)
@@ -338,6 +344,21 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, change, capsys):
     assert code == 2, err
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
     assert not (tmp_path / "out").exists()
+
+
+def test_green_needs_no_goal(tmp_path, capsys):
+    """Definition 1 reads L_mu and L_sigma only: a scenario without a goal serves ``green``."""
+    from physherd.cli import main
+
+    nogoal = tmp_path / "paper.toml"
+    nogoal.write_text("# the defaults\n")
+    out = tmp_path / "cap"
+    args = ["--scenario", str(nogoal), "--evaders", "5", "--herders", "3", "--seeds", "0", "--out", str(out)]
+    sets = ["--set", "backend=kinematic", "--set", "duration=2"]
+    assert main(["capacity", *args, *sets, "--criterion", "green", "--quiet"]) == 0, capsys.readouterr().err
+    assert json.loads((out / "frontier.json").read_text())["frontier"][0]["cells"] == [3]
+    assert main(["capacity", *args, *sets, "--criterion", "all-in"]) == 2
+    assert "no goal" in capsys.readouterr().err
 
 
 @pytest.mark.slow  # a fresh process compiles the episode kernel (numba, tens of seconds on a busy host)

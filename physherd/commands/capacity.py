@@ -24,7 +24,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         "an interrupted search resumes); DIR/frontier.json and .csv, fit.json (N = a sqrt(M) + b "
         "with a bootstrap interval over seeds, and N = c M^p), cells.json and capacity.png.",
     )
-    p.add_argument("--scenario", required=True, metavar="FILE.toml", help="base scenario (with a goal)")
+    p.add_argument(
+        "--scenario",
+        required=True,
+        metavar="FILE.toml",
+        help="base scenario (with a goal, unless --criterion green)",
+    )
     p.add_argument("--controller", choices=CONTROLLERS.names(), help="controller (default: the scenario's)")
     p.add_argument("--evaders", required=True, metavar="LIST", help="herd sizes M, e.g. 16,64,144")
     p.add_argument("--herders", required=True, metavar="LO-HI", help="range of team sizes N, e.g. 2-25")
@@ -58,8 +63,12 @@ def _reference(text: str | None) -> tuple[float, float] | None:
     return a, b
 
 
-def _base(args: argparse.Namespace) -> Any:
-    """The base scenario: the file, --controller, --set; refused without a goal."""
+def _base(args: argparse.Namespace, needs_goal: bool = True) -> Any:
+    """The base scenario: the file, --controller, --set; refused without a goal if ``needs_goal``.
+
+    The chi and all-in criteria measure the goal disc; ``green`` (Definition 1)
+    reads L_mu and L_sigma only, so a scenario without a goal serves it.
+    """
     from ..parsing import loads_toml, read_regular_file
     from ..scenario import load_scenario
     from .run import parse_set_value
@@ -75,8 +84,11 @@ def _base(args: argparse.Namespace) -> Any:
         overrides[key.strip()] = parse_set_value(value.strip(), key.strip())
     has_goal = "goal_radius" in raw.get("metrics", {}) or "metrics.goal_radius" in overrides
     base = load_scenario(args.scenario)
-    if not has_goal:
-        raise ConfigError(f"{args.scenario} has no goal: set metrics.goal_radius (and reference.position)")
+    if needs_goal and not has_goal:
+        raise ConfigError(
+            f"{args.scenario} has no goal, which --criterion {args.criterion} measures: "
+            "set metrics.goal_radius (and reference.position)"
+        )
     return base.replace(overrides) if overrides else base
 
 
@@ -120,7 +132,7 @@ def cmd_capacity(args: argparse.Namespace) -> int:
     reference = _reference(args.reference)
     if args.jobs < 1:
         raise ConfigError(f"--jobs must be >= 1, got {args.jobs}")
-    base = _base(args)
+    base = _base(args, needs_goal=criterion.kind != "green")
     say = (lambda text: None) if args.quiet else (lambda text: print(text, flush=True))
     search = CapacitySearch(
         base,
