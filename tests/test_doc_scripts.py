@@ -79,3 +79,29 @@ def test_vmas_compare_says_in_one_line_that_vmas_is_missing():
     )
     assert r.returncode == 2 and r.stdout == ""
     assert len(r.stderr.strip().splitlines()) == 1 and "VMAS is not installed" in r.stderr
+
+
+def test_held_spread_fits_a_power_law_of_the_held_runs(tmp_path):
+    """capacity_paper_herds.py's held-herd fit on runs with L_sigma = 1e-3 M^1.5 exactly."""
+    spec = importlib.util.spec_from_file_location("capacity_paper_herds", SCRIPTS / "capacity_paper_herds.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+
+    def run(m, sigma, escaped=0, mu=0.01):
+        return {
+            "scenario": {"herd": {"count": m}},
+            "L_sigma_paper": sigma,
+            "L_mu_paper": mu,
+            "escaped": escaped,
+        }
+
+    class Search:  # the one attribute held_spread reads
+        cells = {(m, 3): [run(m, 1e-3 * m**1.5), run(m, 1e-3 * m**1.5)] for m in (50, 100, 400)}
+
+    # not held (an escape, or off the reference), or below M = 50: left out of the fit
+    Search.cells[(100, 4)] = [run(100, 50.0, escaped=1), run(100, 50.0, mu=0.7), run(10, 5.0)]
+    out = module.held_spread({"a": Search()}, tmp_path / "spread.png")
+    assert out["q"] == pytest.approx(1.5) and out["k"] == pytest.approx(1e-3)
+    assert out["cutoff_evaders"] == pytest.approx(1e3 ** (1 / 1.5))  # 1e-3 M^1.5 = 1 at M = 100
+    assert out["held_runs_by_evaders"][10] == [5.0, 5.0, 1]
+    assert (tmp_path / "spread.png").stat().st_size > 0
