@@ -90,6 +90,11 @@ class Criterion:
     metric: str
     threshold: float
 
+    @property
+    def needs_goal(self) -> bool:
+        """Whether the criterion measures the goal disc (chi, all-in); ``green`` reads L_mu and L_sigma only."""
+        return self.kind != "green"
+
     def value(self, runs: Sequence[dict[str, Any]]) -> float:
         """The cell's value: the seeds' mean of :attr:`metric` (green: the fraction of green seeds)."""
         if self.kind == "green":
@@ -369,7 +374,7 @@ class CapacitySearch:
             raise ConfigError("--evaders is empty: give at least one herd size")
         if not self.seeds:
             raise ConfigError("--seeds is empty: give at least one seed")
-        if self.base.metrics.goal_radius <= 0 and self.criterion.kind != "green":
+        if self.base.metrics.goal_radius <= 0 and self.criterion.needs_goal:
             raise ConfigError("the scenario has no goal (metrics.goal_radius)")
 
     def _tasks(self, m: int, n: int) -> list[RunTask]:

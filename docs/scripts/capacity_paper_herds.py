@@ -31,6 +31,7 @@ import numpy as np
 
 from physherd.capacity import CapacitySearch, bootstrap_fit, cell_table, parse_criterion
 from physherd.capacity_plot import capacity_figure
+from physherd.metrics import classify
 from physherd.scenario import Scenario
 from physherd.table import load_runs
 
@@ -95,8 +96,8 @@ def search_of(runs: list[dict], model: str, out: Path) -> CapacitySearch:
 def held_spread(searches: dict[str, CapacitySearch], path: Path) -> dict:
     """L_sigma of every held kinematic run against M, with its fit L_sigma = k M^q; draws ``path``.
 
-    A run is held when no evader escaped and it tracks the reference (L_mu <= 0.6, paper
-    units); ``L_sigma = k M^q`` is fitted by least squares in log-log over the held runs
+    A run is held when no evader escaped and it tracks the reference (Definition 1's colour
+    is not red: L_mu <= 0.6, paper units); ``L_sigma = k M^q`` is fitted by least squares in log-log over the held runs
     with M >= 50, and ``(1.0 / k)^(1 / q)`` is the herd size at which a held herd reaches
     Definition 1's yellow cut-off.
     """
@@ -111,7 +112,10 @@ def held_spread(searches: dict[str, CapacitySearch], path: Path) -> dict:
     by_m: dict[int, list[float]] = {}
     for (name, search), marker in zip(searches.items(), itertools.cycle("os^v")):
         held = [
-            r for cell in search.cells.values() for r in cell if r["escaped"] == 0 and r["L_mu_paper"] <= 0.6
+            r
+            for cell in search.cells.values()
+            for r in cell
+            if r["escaped"] == 0 and classify(r["L_mu_paper"], r["L_sigma_paper"]) in ("green", "yellow")
         ]
         m = np.array([r["scenario"]["herd"]["count"] for r in held], dtype=float)
         sigma = np.array([r["L_sigma_paper"] for r in held])

@@ -66,8 +66,7 @@ def _reference(text: str | None) -> tuple[float, float] | None:
 def _base(args: argparse.Namespace, needs_goal: bool = True) -> Any:
     """The base scenario: the file, --controller, --set; refused without a goal if ``needs_goal``.
 
-    The chi and all-in criteria measure the goal disc; ``green`` (Definition 1)
-    reads L_mu and L_sigma only, so a scenario without a goal serves it.
+    ``needs_goal`` is the criterion's :attr:`~physherd.capacity.Criterion.needs_goal`.
     """
     from ..parsing import loads_toml, read_regular_file
     from ..scenario import load_scenario
@@ -132,7 +131,7 @@ def cmd_capacity(args: argparse.Namespace) -> int:
     reference = _reference(args.reference)
     if args.jobs < 1:
         raise ConfigError(f"--jobs must be >= 1, got {args.jobs}")
-    base = _base(args, needs_goal=criterion.kind != "green")
+    base = _base(args, needs_goal=criterion.needs_goal)
     say = (lambda text: None) if args.quiet else (lambda text: print(text, flush=True))
     search = CapacitySearch(
         base,
