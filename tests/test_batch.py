@@ -74,6 +74,25 @@ def test_improved_options_bit_for_bit():
         _same_metrics(eng.metrics(b), sim.metrics())
 
 
+def test_robot_models_bit_for_bit():
+    """Holonomic robots with and without an acceleration limit and unicycles, in one batch."""
+    base = _scenarios(("inverse",) * 4, duration=3.0)
+    robots = [
+        {},
+        {"robot.a_max": 2.0},
+        {"robot.model": "unicycle"},
+        {"robot.model": "unicycle", "robot.alpha_max": 6.0, "robot.reverse": False, "robot.omega_max": 1.0},
+    ]
+    scenarios = [s.replace(r) for s, r in zip(base, robots)]
+    eng, sims, worst = _lockstep(scenarios)
+    assert worst == 0.0
+    for b, sim in enumerate(sims):
+        assert np.array_equal(eng.heading[b], sim.world.herder_heading)
+        _same_metrics(eng.metrics(b), sim.metrics())
+    assert not np.array_equal(eng.u[0], eng.u[1])  # the limits changed the runs
+    assert not np.array_equal(eng.u[2], eng.u[3])
+
+
 def test_regrouping_happens_in_that_case():
     s = _scenarios(("inverse",), duration=0.2, **{"controller.regroup_radius": 50.0, "herders.radius": 200.0})
     eng = BatchEngine(s)
@@ -135,3 +154,38 @@ def test_numpy_sum_is_numpys_order(n):
     for _ in range(50):
         a = rng.standard_normal(n) * np.exp(rng.uniform(-10, 10, n))
         assert numpy_sum(a) == a.sum()
+
+
+def test_pair_kernels_are_the_numpy_expressions():
+    """The compiled offsets, free-herder test and speed clamp against numpy's own expressions,
+    including clamped, coincident, NaN and zero rows."""
+    from physherd.batch.dynamics import _pairs, free_herders, saturate_batch
+
+    rng = np.random.default_rng(3)
+    for t in range(60):
+        G, k, n = int(rng.integers(1, 9)), int(rng.integers(0, 30)), int(rng.integers(1, 7))
+        scale = 10 ** rng.uniform(-3, 2)
+        x, u = rng.normal(size=(G, k, 2)) * scale, rng.normal(size=(G, n, 2)) * scale
+        if k:
+            u[0, 0] = x[0, 0]  # a zero offset, clamped
+            x[-1, -1, 0] = np.nan if t % 3 == 0 else x[-1, -1, 0]
+        eps2 = (rng.uniform(0, 0.5, G) * scale) ** 2
+        d = x[:, :, None, :] - u[:, None, :, :]
+        r2 = np.einsum("gknc,gknc->gkn", d, d)
+        got = _pairs(x, u, eps2)
+        want = (d, np.maximum(r2, eps2[:, None, None]), r2 < eps2[:, None, None])
+        for g, w in zip(got, want):
+            assert g.dtype == w.dtype and np.array_equal(g, w, equal_nan=True)
+        radius = np.where(rng.random(G) < 0.3, 0.0, rng.uniform(0, 3, G) * scale)
+        free = (r2 > (radius * radius)[:, None, None]).all(axis=1) & (radius > 0)[:, None]
+        assert np.array_equal(free_herders(x, u, radius), free)
+        v = rng.normal(size=(G, k, 2)) * scale
+        if k:
+            v[0, 0] = np.nan if t % 2 else 0.0
+        v_max = rng.uniform(0, 2, G) * scale
+        speed = np.sqrt(np.einsum("bij,bij->bi", v, v))
+        factor = np.ones_like(speed)
+        np.divide(
+            np.broadcast_to(v_max[:, None], speed.shape), speed, out=factor, where=speed > v_max[:, None]
+        )
+        assert np.array_equal(saturate_batch(v, v_max), v * factor[..., None], equal_nan=True)

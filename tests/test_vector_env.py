@@ -54,6 +54,10 @@ def test_make_vec_equals_make_per_seed_short():
     assert _compare(4, seed=7, duration=2.0) == 50
 
 
+def test_make_vec_unicycles_equal_make():
+    assert _compare(2, seed=3, duration=1.0, overrides={"robot.model": "unicycle"}) == 25
+
+
 def test_autoreset_next_step_and_seeds():
     venv = gymnasium.make_vec("physherd/Herding-v0", num_envs=2, **KW, duration=0.2)
     assert venv.metadata["autoreset_mode"] == gymnasium.vector.AutoresetMode.NEXT_STEP

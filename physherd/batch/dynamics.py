@@ -15,6 +15,11 @@ in the same order:
   ``udot = J_u^T (J_u J_u^T + lambda I)^-1 (-H h - J_x f_E)`` (Eq. 8),
   saturated at v_max, for the herds of equal p (and engaged herders)
   together.
+
+What needs no ``pow``, ``exp`` or BLAS (the herder-evader offsets and their
+clamped squared lengths, the free-herder test and the speed clamp) is
+compiled (:mod:`physherd.batch.kernels_herd`), with the same operations, so
+the values are the same.
 """
 
 from __future__ import annotations
@@ -23,7 +28,7 @@ import numpy as np
 
 from controllers.regroup import regroup_velocity
 
-from .kernels_herd import EXPONENTIAL, INVERSE
+from .kernels_herd import EXPONENTIAL, INVERSE, free_mask, pair_offsets, saturate_rows
 
 __all__ = ["herder_term", "implicit_command", "free_herders", "regroup", "saturate_batch"]
 
@@ -33,11 +38,13 @@ def _outer(d: np.ndarray) -> np.ndarray:
 
 
 def _pairs(x: np.ndarray, u: np.ndarray, eps2: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``d = x_j - u_i`` (G, k, n, 2), clamped squared distances and the clamp flags."""
-    d = x[:, :, None, :] - u[:, None, :, :]
-    r2 = np.einsum("gknc,gknc->gkn", d, d)
-    e2 = eps2[:, None, None]
-    return d, np.maximum(r2, e2), r2 < e2
+    """``d = x_j - u_i`` (G, k, n, 2), clamped squared distances and the clamp flags (compiled)."""
+    G, k, n = x.shape[0], x.shape[1], u.shape[1]
+    d = np.empty((G, k, n, 2))
+    r2 = np.empty((G, k, n))
+    clamped = np.empty((G, k, n), dtype=bool)
+    pair_offsets(x, u, eps2, d, r2, clamped)
+    return d, r2, clamped
 
 
 def herder_term(
@@ -190,17 +197,14 @@ def regroup(
 
 def free_herders(x: np.ndarray, u: np.ndarray, radius: np.ndarray) -> np.ndarray:
     """True for each herder whose nearest evader is farther than its herd's radius, (B, n)."""
-    d = x[:, :, None, :] - u[:, None, :, :]
-    r2 = np.einsum("bknc,bknc->bkn", d, d)
-    free: np.ndarray = (r2 > (radius * radius)[:, None, None]).all(axis=1) & (radius > 0)[:, None]
+    free = np.empty(u.shape[:2], dtype=bool)
+    free_mask(x, u, radius, free)
     return free
 
 
 def saturate_batch(v: np.ndarray, v_max: np.ndarray) -> np.ndarray:
-    """:func:`controllers.geometry.saturate` of each herd's rows, (B, k, 2)."""
-    speed = np.sqrt(np.einsum("bij,bij->bi", v, v))
-    vm = np.broadcast_to(v_max[:, None], speed.shape)
-    scale = np.ones_like(speed)
-    np.divide(vm, speed, out=scale, where=speed > vm)
-    clamped: np.ndarray = v * scale[..., None]
+    """:func:`controllers.geometry.saturate` of each herd's rows, (B, k, 2) (compiled)."""
+    v = np.asarray(v, dtype=np.float64)
+    clamped = np.empty(v.shape)
+    saturate_rows(v, v_max, clamped)
     return clamped

@@ -31,6 +31,9 @@ from controllers.assignment import convex_hull_vertices
 from ..errors import ConfigError
 from ..evaders.herd import Herd
 from ..metrics import MetricsAccumulator
+from ..robots import Unicycle, initial_headings, make_robot
+from ..robots.holonomic import accelerated
+from ..robots.unicycle import unicycle_motion
 from ..scenario import Scenario
 from ..simulation import initial_state
 from .dynamics import free_herders, herder_term, implicit_command, regroup, saturate_batch
@@ -134,6 +137,18 @@ class BatchEngine:
         self.regroup = np.array([[k.regroup_radius, k.regroup_standoff] for k in c])
         self.k_max = np.array([k.controlled_per_herder * self.n for k in c], dtype=np.intp)
         self.n_init = np.array([k.kmeans_n_init for k in c], dtype=np.intp)
+        robots = [make_robot(s) for s in ss]
+        self.unicycle = np.array([isinstance(r, Unicycle) for r in robots])
+        self.a_max = np.array([float(getattr(r, "a_max", 0.0)) for r in robots])
+        #: omega_max, alpha_max, lookahead, reverse of each unicycle herd (NaN for the others)
+        self.unicycle_spec = np.array(
+            [
+                [r.omega_max, r.alpha_max, r.lookahead, float(r.reverse)]
+                if isinstance(r, Unicycle)
+                else [np.nan] * 4
+                for r in robots
+            ]
+        )
         r = [s.reference for s in ss]
         self.ref_spec = np.array([[*q.position, q.switch_time, q.nu, q.amplitude, q.omega] for q in r])
         self.metric_spec = np.array(
@@ -150,6 +165,9 @@ class BatchEngine:
         self.vx = np.zeros((B, m, 2))
         self.vu = np.zeros((B, n, 2))
         self.heading = np.zeros((B, n))
+        self.robot_v = np.zeros((B, n, 2))  # holonomic robots' velocity (the acceleration limit's state)
+        self.speed = np.zeros((B, n))  # unicycles' forward speed and turn rate
+        self.turn = np.zeros((B, n))
         self.model_id = np.zeros((B, m), dtype=np.int8)
         self.params = np.full((5, B, m), np.nan)  # theta, sigma, tau, beta, gain
         self.steps = np.zeros(B, dtype=np.int64)
@@ -204,14 +222,14 @@ class BatchEngine:
         for row, name in enumerate(("theta", "sigma", "tau", "beta")):
             self.params[row, b] = herd.params.get(name, np.full(self.m, np.nan))
         self.params[4, b] = herd.gain
-        center = np.asarray(self.scenarios[b].herders.center) - herders
-        self.heading[b] = np.where(
-            np.hypot(center[:, 0], center[:, 1]) > 0, np.arctan2(center[:, 1], center[:, 0]), 0.0
-        )
+        self.heading[b] = initial_headings(herders, self.scenarios[b].herders.center)
 
     def _clear(self, idx: np.ndarray) -> None:
         self.vx[idx] = 0.0
         self.vu[idx] = 0.0
+        self.robot_v[idx] = 0.0
+        self.speed[idx] = 0.0
+        self.turn[idx] = 0.0
         self.steps[idx] = 0
         self.done[idx] = False
         self.seed_pos[idx] = SEED_CHUNK
@@ -312,12 +330,40 @@ class BatchEngine:
         live &= ~bad
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
             vx = self.evader_velocity()
-            vu = saturate_batch(cmd, self.v_herder)
-        self._advance(live, vx, vu, cmd)
+            disp, vu = self._robots(cmd, live)
+        self._advance(live, vx, vu, disp, cmd)
 
-    def _advance(self, live: np.ndarray, vx: np.ndarray, vu: np.ndarray, cmd: np.ndarray) -> None:
+    def _robots(self, cmd: np.ndarray, live: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Each live herd's robots over the period (:meth:`physherd.robots.RobotModel.track`):
+        displacements and velocities (B, n, 2); the robots' own state (velocity, or heading,
+        speed and turn rate) moves on.
+
+        Holonomic: ``u += T sat(udot, v_max)``, or with ``a_max > 0``
+        :func:`physherd.robots.holonomic.accelerated`; unicycle:
+        :func:`physherd.robots.unicycle.unicycle_motion`.
+        """
+        vu = saturate_batch(cmd, self.v_herder)
+        disp = self.dt * vu
+        ramp = np.flatnonzero(live & ~self.unicycle & (self.a_max > 0))
+        if len(ramp):
+            vu[ramp], disp[ramp] = accelerated(
+                self.robot_v[ramp], vu[ramp], self.dt, self.a_max[ramp], saturate_batch
+            )
+            self.robot_v[ramp] = vu[ramp]
+        g = np.flatnonzero(live & self.unicycle)
+        if len(g):
+            omega, alpha, look, reverse = (self.unicycle_spec[g, k, None] for k in range(4))
+            disp[g], vu[g], self.heading[g], self.speed[g], self.turn[g] = unicycle_motion(
+                self.heading[g], self.speed[g], self.turn[g], cmd[g], self.v_herder[g, None], self.dt,
+                omega, self.a_max[g, None], alpha, look, reverse > 0,
+            )  # fmt: skip
+        return disp, vu
+
+    def _advance(
+        self, live: np.ndarray, vx: np.ndarray, vu: np.ndarray, disp: np.ndarray, cmd: np.ndarray
+    ) -> None:
         x_new = self.x + self.dt * vx
-        u_new = self.u + self.dt * vu
+        u_new = self.u + disp
         finite = np.isfinite(x_new).all(axis=(1, 2)) & np.isfinite(u_new).all(axis=(1, 2))
         bad = live & ~finite
         self._stop(bad, "state")
@@ -326,7 +372,7 @@ class BatchEngine:
         self._score(live, cmd, live)
         self.x[live], self.u[live] = x_new[live], u_new[live]
         speed = np.hypot(vu[..., 0], vu[..., 1])
-        turning = live[:, None] & (speed > 1e-12)
+        turning = (live & ~self.unicycle)[:, None] & (speed > 1e-12)  # a unicycle keeps its own heading
         self.heading = np.where(turning, np.arctan2(vu[..., 1], vu[..., 0]), self.heading)
         self.steps += live
         ending = live & (self.steps >= self.total_steps)

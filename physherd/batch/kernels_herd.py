@@ -19,6 +19,9 @@ import numpy as np
 __all__ = [
     "einsum_dot",
     "numpy_sum",
+    "pair_offsets",
+    "free_mask",
+    "saturate_rows",
     "add_interaction",
     "SYMMETRIC_MAX",
     "mean_rows",
@@ -127,6 +130,80 @@ def numpy_sum(a):  # pragma: no cover - compiled
         los[top + 1], ns[top + 1], state[top + 1] = lo, half, 0
         top += 1
     return result
+
+
+@_jit
+def pair_offsets(x, u, eps2, d, r2, clamped):  # pragma: no cover - compiled
+    """``d_ij = x_j - u_i``, ``max(|d_ij|^2, eps^2)`` and ``|d_ij|^2 < eps^2`` of every herd.
+
+    The squared length is ``d_x d_x + d_y d_y``, what numpy's
+    ``einsum("gknc,gknc->gkn")`` gives for two components (one product per
+    lane, then the lanes added), and the clamp keeps a NaN as ``np.maximum``
+    does, so the three outputs equal the numpy expressions bit for bit.
+
+    Parameters
+    ----------
+    x : float64 (G, k, 2)
+        Evader positions [m].
+    u : float64 (G, n, 2)
+        Herder positions [m].
+    eps2 : float64 (G,)
+        Squared clamp eps^2 [m^2].
+    d : float64 (G, k, n, 2)
+        Receives the offsets [m].
+    r2 : float64 (G, k, n)
+        Receives the clamped squared distances [m^2].
+    clamped : bool (G, k, n)
+        Receives True where the distance was clamped.
+    """
+    for g in range(d.shape[0]):
+        e2 = eps2[g]
+        for j in range(d.shape[1]):
+            for i in range(d.shape[2]):
+                dx = x[g, j, 0] - u[g, i, 0]
+                dy = x[g, j, 1] - u[g, i, 1]
+                d[g, j, i, 0] = dx
+                d[g, j, i, 1] = dy
+                s = dx * dx + dy * dy
+                clamped[g, j, i] = s < e2
+                r2[g, j, i] = s if (s >= e2 or s != s) else e2
+
+
+@_jit
+def free_mask(x, u, radius, out):  # pragma: no cover - compiled
+    """``out[b, i]``: herder i of herd b is farther than ``radius[b] > 0`` from every evader.
+
+    Squared distances as in :func:`pair_offsets`, compared with
+    ``radius^2`` (a NaN distance is never farther).
+    """
+    for b in range(u.shape[0]):
+        r2 = radius[b] * radius[b]
+        for i in range(u.shape[1]):
+            free = radius[b] > 0
+            j = 0
+            while free and j < x.shape[1]:
+                dx = x[b, j, 0] - u[b, i, 0]
+                dy = x[b, j, 1] - u[b, i, 1]
+                free = dx * dx + dy * dy > r2
+                j += 1
+            out[b, i] = free
+
+
+@_jit
+def saturate_rows(v, v_max, out):  # pragma: no cover - compiled
+    """``out[b, j] = v[b, j] min(1, v_max[b] / |v[b, j]|)``: each row clamped to its herd's speed.
+
+    ``|v| = sqrt(v_x v_x + v_y v_y)`` (numpy's ``einsum`` order for two
+    components); a row at or under ``v_max``, or of NaN speed, is multiplied
+    by 1 as :func:`physherd.batch.dynamics.saturate_batch` did in numpy.
+    """
+    for b in range(v.shape[0]):
+        vm = v_max[b]
+        for j in range(v.shape[1]):
+            speed = np.sqrt(v[b, j, 0] * v[b, j, 0] + v[b, j, 1] * v[b, j, 1])
+            scale = vm / speed if speed > vm else 1.0
+            out[b, j, 0] = v[b, j, 0] * scale
+            out[b, j, 1] = v[b, j, 1] * scale
 
 
 #: Largest herd whose inverse squared distances are kept as one (m, m) table (32 MiB).

@@ -18,7 +18,7 @@ import numpy as np
 
 from .kernels_herd import einsum_dot, mean_rows, numpy_sum, square_deviation
 
-__all__ = ["score_batch", "vector_norms", "ESCAPED"]
+__all__ = ["score_batch", "vector_norms", "task_instant", "escaped_counts", "ESCAPED"]
 
 #: Column of ``state`` holding the escaped count of the last scored instant.
 ESCAPED = 9
@@ -53,6 +53,56 @@ def _escaped(x, radius):  # pragma: no cover - compiled
         if np.sqrt((x[j, 0] - cx) * (x[j, 0] - cx) + (x[j, 1] - cy) * (x[j, 1] - cy)) > radius:
             out += 1
     return out
+
+
+@_jit
+def task_instant(index, x, ref, goal_radius, out):  # pragma: no cover - compiled
+    """Herding-v0's terms of the instant for the herds ``index``: ``out[:, i]`` =
+    ``|x_c - x*|``, ``sqrt((1/m) sum_j |x_j - x_c|^2)``, chi.
+
+    As :meth:`physherd.envs.vector.HerdingVectorEnv` wrote them in numpy:
+    the centroid and the per-axis spread summed in index order
+    (``mean(axis=1)``), ``|x_c - x*|`` by :func:`vector_norms`' BLAS product,
+    the two axes' spreads added, chi = (1/m) #{j : |x_j - x*|^2 <= rho^2}.
+
+    Parameters
+    ----------
+    index : intp (K,)
+        The herds.
+    x : float64 (B, m, 2)
+        Evader positions [m].
+    ref : float64 (B, 2)
+        x* [m].
+    goal_radius : float
+        rho [m].
+    out : float64 (3, K)
+        Receives the three terms [m], [m], [1].
+    """
+    m = x.shape[1]
+    r2 = goal_radius * goal_radius
+    e = np.empty(2)
+    for i in range(index.shape[0]):
+        b = index[i]
+        cx, cy = mean_rows(x[b])
+        e[0] = cx - ref[b, 0]
+        e[1] = cy - ref[b, 1]
+        out[0, i] = np.sqrt(np.dot(e, e))
+        sx, sy = square_deviation(x[b], cx, cy)
+        out[1, i] = np.sqrt(sx / m + sy / m)
+        inside = 0
+        for j in range(m):
+            dx = x[b, j, 0] - ref[b, 0]
+            dy = x[b, j, 1] - ref[b, 1]
+            if dx * dx + dy * dy <= r2:
+                inside += 1
+        out[2, i] = inside / m
+
+
+@_jit
+def escaped_counts(x, radius, out):  # pragma: no cover - compiled
+    """``out[b]``: the evaders of herd b farther than ``radius`` [m] from its centroid."""
+    for b in range(x.shape[0]):
+        out[b] = _escaped(x[b], radius)
 
 
 @_jit

@@ -7,10 +7,13 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from ..scenario import Scenario
 
-__all__ = ["unsupported", "check_batch_size", "BATCH_MODELS", "MAX_AGENTS"]
+__all__ = ["unsupported", "check_batch_size", "BATCH_MODELS", "BATCH_ROBOTS", "MAX_AGENTS"]
 
 #: ``herd.model`` values the kernels implement.
 BATCH_MODELS = ("inverse", "exponential", "mix")
+
+#: ``robot.model`` values the engine moves (:meth:`physherd.batch.engine.BatchEngine._robots`).
+BATCH_ROBOTS = ("holonomic", "unicycle")
 
 
 #: Most evaders and herders, over all herds, that a batch holds (a few GiB of state and scratch).
@@ -31,8 +34,8 @@ def check_batch_size(herds: int, evaders: int, herders: int) -> None:
 def unsupported(scenario: Scenario) -> str | None:
     """Why the batched engine cannot run ``scenario``, or None if it can.
 
-    The engine runs the kinematic world with holonomic herders (no
-    acceleration limit), the Inverse, Exponential and mixed herds without
+    The engine runs the kinematic world with holonomic herders (with or
+    without an acceleration limit) or unicycles, the Inverse, Exponential and mixed herds without
     noise, and the implicit controller with the paper's assignment, the
     reduced model and the numpy KMeans.
     """
@@ -42,8 +45,7 @@ def unsupported(scenario: Scenario) -> str | None:
         (s.backend == "kinematic", f"backend {s.backend!r} (only 'kinematic')"),
         (s.herd.model in BATCH_MODELS, f"herd.model {s.herd.model!r}"),
         (s.herd.noise == 0, "herd.noise > 0"),
-        (s.robot.model == "holonomic", f"robot.model {s.robot.model!r}"),
-        (not s.robot.a_max, "robot.a_max > 0"),
+        (s.robot.model in BATCH_ROBOTS, f"robot.model {s.robot.model!r}"),
         (c.kind == "implicit", f"controller.kind {c.kind!r}"),
         (c.assignment == "paper", f"controller.assignment {c.assignment!r}"),
         (c.model == "reduced", f"controller.model {c.model!r}"),

@@ -31,7 +31,7 @@ from gymnasium.vector.utils import batch_space
 
 from ..batch.support import check_batch_size, unsupported
 from ..errors import ConfigError
-from ..metrics import goal_fraction, goal_reached
+from ..metrics import goal_reached
 from ..observation import Observation
 from .episode import ResetNeeded, build_scenario, checked_action
 from .herding import SEED_RANGE, HerdingEnv, check_options, episode_seed
@@ -212,18 +212,15 @@ class HerdingVectorEnv(gym.vector.VectorEnv):
 
     def _score_now(self, index: np.ndarray) -> None:
         """The task's score of the current instant (:class:`~physherd.envs.task.TaskState`)."""
-        from ..batch.kernels_metrics import vector_norms
+        from ..batch.kernels_metrics import task_instant
 
         if len(index) == 0:
             return
         eng, t = self.engine, self.task
-        x = eng.x[index]
-        ref = eng.reference()[index, 0]
-        c = x.mean(axis=1)
-        err = vector_norms(c - ref)
-        rms = np.sqrt(np.sum(np.mean((x - c[:, None]) ** 2, axis=1), axis=1))
         goal = self.scenario.metrics
-        chi = goal_fraction(x, ref, goal.goal_radius)
+        terms = np.empty((3, len(index)))
+        task_instant(index, eng.x, eng.reference()[:, 0], goal.goal_radius, terms)
+        err, rms, chi = terms
         self._streak[index] = np.where(goal_reached(chi, goal.goal_fraction), self._streak[index] + 1, 0)
         radius = goal.goal_radius
         reward = -t.w_mu * err / radius - t.w_sigma * rms / radius + t.w_chi * chi
@@ -251,6 +248,8 @@ class HerdingVectorEnv(gym.vector.VectorEnv):
 
     def _info(self) -> dict[str, Any]:
         """Herding-v0's info of every sub-environment, as arrays with ``_key`` masks."""
+        from ..batch.kernels_metrics import escaped_counts
+
         eng = self.engine
         every = np.ones(self.num_envs, dtype=bool)
         info: dict[str, Any] = {
@@ -262,7 +261,7 @@ class HerdingVectorEnv(gym.vector.VectorEnv):
         for key in list(info):
             info[f"_{key}"] = every
         info.update(eng.running_metrics())
-        x = eng.x  # escaped of the observed instant, as Herding-v0's (Episode.info)
-        r = np.linalg.norm(x - x.mean(axis=1, keepdims=True), axis=-1)
-        info["escaped"] = np.count_nonzero(r > self.scenario.metrics.escape_radius, axis=1).astype(np.int64)
+        escaped = np.empty(self.num_envs, dtype=np.int64)  # of the observed instant, as Herding-v0's
+        escaped_counts(eng.x, self.scenario.metrics.escape_radius, escaped)
+        info["escaped"] = escaped
         return info

@@ -10,6 +10,9 @@ direction of motion (kept while at rest).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 import numpy as np
 
 from controllers.geometry import saturate
@@ -17,7 +20,7 @@ from controllers.geometry import saturate
 from ..registry import register_robot
 from .base import Motion, RobotModel
 
-__all__ = ["Holonomic"]
+__all__ = ["Holonomic", "accelerated"]
 
 
 @register_robot("holonomic")
@@ -48,8 +51,7 @@ class Holonomic(RobotModel):
     def track(self, command: np.ndarray) -> Motion:
         target = saturate(np.asarray(command, dtype=float), self.v_max)
         if self.a_max > 0:
-            v_new = self._v + saturate(target - self._v, self.a_max * self.dt)
-            disp = 0.5 * self.dt * (self._v + v_new)
+            v_new, disp = accelerated(self._v, target, self.dt, self.a_max, saturate)
         else:
             v_new = target
             disp = self.dt * v_new
@@ -69,3 +71,28 @@ class Holonomic(RobotModel):
     @property
     def heading(self) -> np.ndarray:
         return self._heading.copy()
+
+
+def accelerated(
+    v: np.ndarray, target: np.ndarray, dt: float, a_max: Any, sat: Callable[[np.ndarray, Any], np.ndarray]
+) -> tuple[np.ndarray, np.ndarray]:
+    """The velocity after one period of acceleration-limited tracking, and the displacement.
+
+    ``v' = v + sat(target - v, a_max T)``; the velocity ramps linearly, so the
+    displacement is the trapezoid ``T (v + v') / 2``.
+
+    Parameters
+    ----------
+    v, target : ndarray, shape (..., n, 2)
+        Velocities now and the saturated commands [m/s].
+    dt : float
+        Control period T [s].
+    a_max : float or ndarray
+        Acceleration limit [m/s^2] (> 0), as ``sat`` takes its limit (a number
+        for :func:`controllers.geometry.saturate`, one per robot set for the
+        batched engine's clamp).
+    sat : callable
+        The row clamp ``sat(rows, limit)``.
+    """
+    v_new = v + sat(target - v, a_max * dt)
+    return v_new, 0.5 * dt * (v + v_new)

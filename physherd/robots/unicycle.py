@@ -22,6 +22,8 @@ from) is the robot's centre q.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from controllers.registry import Parameter
@@ -29,7 +31,7 @@ from controllers.registry import Parameter
 from ..registry import register_robot
 from .base import Motion, RobotModel
 
-__all__ = ["Unicycle"]
+__all__ = ["Unicycle", "unicycle_motion"]
 
 
 @register_robot("unicycle")
@@ -88,27 +90,12 @@ class Unicycle(RobotModel):
         self._theta0 = self._theta.copy()
 
     def track(self, command: np.ndarray) -> Motion:
-        cmd = np.asarray(command, dtype=float)
-        c, s = np.cos(self._theta), np.sin(self._theta)
-        v_star = c * cmd[:, 0] + s * cmd[:, 1]
-        w_star = (-s * cmd[:, 0] + c * cmd[:, 1]) / self.lookahead
-        v_star = np.clip(v_star, -self.v_max if self.reverse else 0.0, self.v_max)
-        w_star = np.clip(w_star, -self.omega_max, self.omega_max)
-        dt = self.dt
-        if self.a_max > 0:
-            v_star = self._v + np.clip(v_star - self._v, -self.a_max * dt, self.a_max * dt)
-        if self.alpha_max > 0:
-            w_star = self._w + np.clip(w_star - self._w, -self.alpha_max * dt, self.alpha_max * dt)
-        self._v, self._w = v_star, w_star
         theta0 = self._theta0 = self._theta
-        dtheta = w_star * dt
-        # exact arc: chord length v dt sinc(dtheta/2), along theta0 + dtheta/2
-        chord = v_star * dt * np.sinc(dtheta / (2 * np.pi))
-        mid = theta0 + 0.5 * dtheta
-        disp = np.column_stack([chord * np.cos(mid), chord * np.sin(mid)])
-        self._theta = np.angle(np.exp(1j * (theta0 + dtheta)))
-        vel = np.column_stack([v_star * np.cos(self._theta), v_star * np.sin(self._theta)])
-        return Motion(disp, vel, self._theta.copy(), v_star.copy(), w_star.copy())
+        disp, vel, self._theta, self._v, self._w = unicycle_motion(
+            theta0, self._v, self._w, np.asarray(command, dtype=float), self.v_max, self.dt,
+            self.omega_max, self.a_max, self.alpha_max, self.lookahead, self.reverse,
+        )  # fmt: skip
+        return Motion(disp, vel, self._theta.copy(), self._v.copy(), self._w.copy())
 
     @property
     def heading(self) -> np.ndarray:
@@ -126,3 +113,53 @@ class Unicycle(RobotModel):
         th = self._heading_at(s)
         e = np.column_stack([np.cos(th), np.sin(th)])
         return e * np.einsum("ij,ij->i", velocity, e)[:, None]
+
+
+def unicycle_motion(
+    theta: np.ndarray, v: np.ndarray, w: np.ndarray, command: np.ndarray, v_max: Any, dt: float,
+    omega_max: Any, a_max: Any, alpha_max: Any, lookahead: Any, reverse: Any,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """One control period of unicycles tracking ``command`` (the module docstring's law).
+
+    ``v* = cos(theta) udot_x + sin(theta) udot_y`` and
+    ``w* = (-sin(theta) udot_x + cos(theta) udot_y) / l``, clipped to
+    ``[-v_max or 0, v_max]`` and ``[-omega_max, omega_max]``, then moved from
+    (v, w) by at most ``a_max T`` and ``alpha_max T`` (where those are > 0);
+    the robot then drives the arc of constant (v*, w*): displacement
+    ``v* T sinc(w* T / 2pi)`` along ``theta + w* T / 2``, heading
+    ``theta + w* T`` wrapped to (-pi, pi].
+
+    Parameters
+    ----------
+    theta, v, w : ndarray, shape (..., n)
+        Headings [rad], forward speeds [m/s] and turn rates [rad/s] now.
+    command : ndarray, shape (..., n, 2)
+        Commanded velocities udot [m/s].
+    v_max, omega_max, a_max, alpha_max, lookahead, reverse : float or ndarray
+        The limits (:class:`Unicycle`), each a number or an array that
+        broadcasts against ``theta`` (one value per robot set, shape (..., 1)).
+    dt : float
+        Control period T [s].
+
+    Returns
+    -------
+    displacement, velocity : ndarray, shape (..., n, 2)
+        Displacement over the period [m] and velocity at its end [m/s].
+    theta, v, w : ndarray, shape (..., n)
+        Heading, forward speed and turn rate after the period.
+    """
+    c, s = np.cos(theta), np.sin(theta)
+    v_star = c * command[..., 0] + s * command[..., 1]
+    w_star = (-s * command[..., 0] + c * command[..., 1]) / lookahead
+    v_star = np.clip(v_star, np.where(reverse, -v_max, 0.0), v_max)
+    w_star = np.clip(w_star, -omega_max, omega_max)
+    v_star = np.where(a_max > 0, v + np.clip(v_star - v, -a_max * dt, a_max * dt), v_star)
+    w_star = np.where(alpha_max > 0, w + np.clip(w_star - w, -alpha_max * dt, alpha_max * dt), w_star)
+    dtheta = w_star * dt
+    # exact arc: chord length v dt sinc(dtheta/2), along theta0 + dtheta/2
+    chord = v_star * dt * np.sinc(dtheta / (2 * np.pi))
+    mid = theta + 0.5 * dtheta
+    disp = np.stack([chord * np.cos(mid), chord * np.sin(mid)], axis=-1)
+    heading = np.angle(np.exp(1j * (theta + dtheta)))
+    vel = np.stack([v_star * np.cos(heading), v_star * np.sin(heading)], axis=-1)
+    return disp, vel, heading, v_star, w_star
