@@ -6,7 +6,10 @@ with its own scenario, seed, evaders, herders, reference and metrics.  One
 :meth:`~BatchEngine.step` advances every live herd by one control period T
 as :meth:`physherd.simulation.Simulation.step` advances one run: the
 instant is scored with the velocities applied over the period, then
-``x <- x + T sat(f(x, u), v_max)`` and ``u <- u + T sat(udot, v_max)``.
+``x <- x + T sat(f(x, u), v_max)`` and the herders move as their robot model
+moves them (holonomic: ``u <- u + T sat(udot, v_max)``, or with its
+acceleration limit; unicycle: its tracking law), by the robot models' own
+functions (:meth:`BatchEngine._robots`).
 :meth:`~BatchEngine.expert` is Algorithm 1 for every herd at once: the
 convex hull (Eq. 11), the compiled assignment (Eqs. 12-13) and Implicit
 Control (Eqs. 6-10).

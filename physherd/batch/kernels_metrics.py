@@ -56,6 +56,19 @@ def _escaped(x, radius):  # pragma: no cover - compiled
 
 
 @_jit
+def _chi(x, ref, radius):  # pragma: no cover - compiled
+    """``chi = (1/m) #{j : |x_j - x*|^2 <= rho^2}`` of one herd ``x`` (m, 2)."""
+    r2 = radius * radius
+    inside = 0
+    for j in range(x.shape[0]):
+        dx = x[j, 0] - ref[0]
+        dy = x[j, 1] - ref[1]
+        if dx * dx + dy * dy <= r2:
+            inside += 1
+    return inside / x.shape[0]
+
+
+@_jit
 def task_instant(index, x, ref, goal_radius, out):  # pragma: no cover - compiled
     """Herding-v0's terms of the instant for the herds ``index``: ``out[:, i]`` =
     ``|x_c - x*|``, ``sqrt((1/m) sum_j |x_j - x_c|^2)``, chi.
@@ -79,7 +92,6 @@ def task_instant(index, x, ref, goal_radius, out):  # pragma: no cover - compile
         Receives the three terms [m], [m], [1].
     """
     m = x.shape[1]
-    r2 = goal_radius * goal_radius
     e = np.empty(2)
     for i in range(index.shape[0]):
         b = index[i]
@@ -89,13 +101,7 @@ def task_instant(index, x, ref, goal_radius, out):  # pragma: no cover - compile
         out[0, i] = np.sqrt(np.dot(e, e))
         sx, sy = square_deviation(x[b], cx, cy)
         out[1, i] = np.sqrt(sx / m + sy / m)
-        inside = 0
-        for j in range(m):
-            dx = x[b, j, 0] - ref[b, 0]
-            dy = x[b, j, 1] - ref[b, 1]
-            if dx * dx + dy * dy <= r2:
-                inside += 1
-        out[2, i] = inside / m
+        out[2, i] = _chi(x[b], ref[b], goal_radius)
 
 
 @_jit
@@ -208,15 +214,7 @@ def score_batch(
     for b in range(x.shape[0]):
         if not live[b]:
             continue
-        m = x.shape[1]
-        r2 = spec[b, 2] * spec[b, 2]
-        inside = 0
-        for j in range(m):
-            dx = x[b, j, 0] - ref[b, 0]
-            dy = x[b, j, 1] - ref[b, 1]
-            if dx * dx + dy * dy <= r2:
-                inside += 1
-        chi = inside / m
+        chi = _chi(x[b], ref[b], spec[b, 2])
         tb = t[b]
         if spec[b, 0] - 1e-9 <= tb <= spec[b, 1] + 1e-9:
             _window(b, x[b], ref[b], chi, sums, count)

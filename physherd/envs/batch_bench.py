@@ -5,7 +5,7 @@ In one process, for B herds of m evaders and n herders on the kinematic world
 
 * **random actions**: ``gymnasium.make_vec("physherd/Herding-v0", num_envs=B)``
   (the batched engine) against a :class:`gymnasium.vector.SyncVectorEnv` of B
-  ``Herding-v0`` (a short sample of its steps);
+  ``Herding-v0`` (timed over its first 10 steps after one);
 * **the implicit expert**: the batched env under
   :class:`physherd.policies.BatchExpert` against the single-run loop
   (:meth:`physherd.simulation.Simulation.step`, the controller inside, what
@@ -83,7 +83,7 @@ def _baselines(kw: dict[str, Any], herds: int, sync_steps: int, loop_steps: int)
 
 
 def batch_bench(
-    herds: int, evaders: int, herders: int, steps: int = 20, sync_steps: int = 2, loop_steps: int = 200
+    herds: int, evaders: int, herders: int, steps: int = 20, sync_steps: int = 10, loop_steps: int = 200
 ) -> dict[str, Any]:
     """Throughput of the batched Herding-v0 and its same-run baselines (module docstring).
 
