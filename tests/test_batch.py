@@ -74,6 +74,32 @@ def test_improved_options_bit_for_bit():
         _same_metrics(eng.metrics(b), sim.metrics())
 
 
+def test_some_herders_free_bit_for_bit():
+    """The improved method with one herder engaged and two regrouping (docs/scenarios/improved.toml,
+    exponential herd of 10, seed 0, from step 43 on), so that J_u keeps some of its columns.
+    With J_u in the wrong memory layout the commands part at step 43 by one ulp and the
+    positions at step 101."""
+    from physherd.scenario import load_scenario
+
+    s = load_scenario("docs/scenarios/improved.toml").replace(
+        {"backend": "kinematic", "herd.model": "exponential", "herd.count": 10, "herders.count": 3}
+    )
+    eng = BatchEngine([s])
+    eng.reset()
+    sim = Simulation(s)
+    sim.reset()
+    partial = 0
+    for _ in range(120):
+        assert np.array_equal(sim.observation.herders, eng.u[0]) and np.array_equal(
+            sim.observation.evaders, eng.x[0]
+        )
+        command = eng.expert()
+        partial += int(0 < eng.free[0].sum() < 3)
+        sim.step()
+        eng.step(command)
+    assert partial > 0
+
+
 def test_robot_models_bit_for_bit():
     """Holonomic robots with and without an acceleration limit and unicycles, in one batch."""
     base = _scenarios(("inverse",) * 4, duration=3.0)

@@ -149,6 +149,10 @@ def _group_command(
     if np.any(ff):
         rhs[ff] += np.tile(F[ff] * ref[ff, 1] + ref[ff, 2], p)
     ju = np.take_along_axis(_blocks(-g), cols[:, None, :], axis=2)
+    if cols.shape[1] < 2 * g.shape[2]:
+        # Some herders are free: the single run's J_u is then its engaged columns taken by
+        # boolean indexing, a column-major copy, and the matrix products (BLAS) round by layout.
+        ju = np.ascontiguousarray(ju.transpose(0, 2, 1)).transpose(0, 2, 1)
     gram = ju @ ju.transpose(0, 2, 1)
     k = gram.shape[1]
     gram[:, np.arange(k), np.arange(k)] += gains[:, 2:3]
