@@ -1,6 +1,7 @@
 """The fast video path: frames painted in worker processes, stills, the encoder's input."""
 
 import argparse
+import math
 
 import cv2
 import numpy as np
@@ -57,6 +58,28 @@ def test_worker_processes_paint_the_same_frames(saved, camera):
     for a, b in zip(reference.frames, prepared.frames, strict=True):
         assert np.array_equal(to_i420(a), b)
     assert not np.array_equal(reference.frames[0], reference.frames[-1])  # the scene moves
+
+
+def test_a_pickled_drawer_is_small_and_paints_the_same_frames(saved):
+    """A worker's copy of the drawer carries no pixels (the spawning process need not wait for
+    the worker to read them through its pipe, 64 KiB) and makes its buffers and panels again."""
+    import pickle
+
+    from physherd.render.renderer import VideoRenderer
+
+    settings = VideoSettings(speed=1.0, fps=10.0, size=(1280, 720), trail=2.0)
+    reference = FrameList()
+    render_run(saved, reference, settings, workers=0)
+    renderer = VideoRenderer(saved.scenario, saved.evader_models, settings, FrameList())
+    data = pickle.dumps(renderer.drawer)
+    assert len(data) < 64 * 1024
+    renderer.drawer.paint = pickle.loads(data).paint  # planned here, painted by the copy
+    for i in range(len(saved)):
+        renderer.feed(saved.instant(i))
+    renderer.close()
+    assert len(renderer.sink.frames) == len(reference.frames) > 10
+    for got, want in zip(renderer.sink.frames, reference.frames, strict=True):
+        assert np.array_equal(got, want)
 
 
 def test_stills_are_the_video_frames(saved):
@@ -183,8 +206,14 @@ def test_segments_encoded_in_workers_make_one_video(saved, tmp_path, monkeypatch
     frames, keys, seconds, rate = _decoded(path)
     assert len(frames) == n
     assert seconds == pytest.approx(n / settings.fps) and rate == pytest.approx(settings.fps)
-    # every segment starts with a keyframe, in order
-    assert [pts for pts, key in keys if key] == list(range(0, n, 16))
+    # every segment starts with a keyframe, in order; with the video's length known, the
+    # segments shrink towards its end to a quarter (two per worker) of the frames left, >= 10
+    starts, start = [], 0
+    while start < n:
+        starts.append(start)
+        start += min(16, max(10, math.ceil((n - start) / 4)))
+    assert min(np.diff(starts)) < 16  # the test covers shrunk segments
+    assert [pts for pts, key in keys if key] == starts
     assert [pts for pts, _ in keys] == list(range(n))
     for ref, got in zip(reference.frames, frames, strict=True):
         diff = np.abs(to_i420(ref).astype(int) - got.astype(int))

@@ -49,6 +49,8 @@ __all__ = [
     "describe_run",
 ]
 
+#: The drawer's image buffers (made by ``_make_buffers``, never pickled).
+_BUFFERS = ("_background_for", "_blank", "_grid_row", "_background", "_frame")
 _AA = cv2.LINE_AA
 _SHIFT = SUBPIXEL_BITS
 _ONE = 1 << SUBPIXEL_BITS
@@ -308,6 +310,11 @@ class FrameDrawer:
         self._panels: dict[frozenset[str], np.ndarray] = {}
         self._panel_width = panel
         self._panel_for(frozenset())  # the panel's layout (``_dynamic_y``), its first legend
+        self._make_buffers()
+
+    def _make_buffers(self) -> None:
+        """The frame's buffer and the blank scene and grid colour it is painted from."""
+        w, h = self.settings.size
         self._background_for: Camera | None = None
         self._blank = np.empty((h, w, 3), np.uint8)
         self._blank[:] = _c(style.BACKGROUND)
@@ -395,14 +402,24 @@ class FrameDrawer:
         return panel
 
     def __getstate__(self) -> dict[str, Any]:
-        """What a copy in a painting worker gets: everything but the scenario (read in ``__init__``).
+        """What a copy in a painting worker gets: neither the scenario (read in ``__init__``)
+        nor the image buffers and panels (made again, by the same code, where it paints).
 
-        So that unpickling the drawer imports only the drawing code: not the
-        scenario's registry of models, controllers and worlds (nor scipy).
+        So that unpickling the drawer imports only the drawing code (not the
+        scenario's registry of models, controllers and worlds, nor scipy), and
+        the drawer is a few kilobytes: the spawning process does not wait for a
+        worker to read megabytes of pixels.
         """
         state = self.__dict__.copy()
         state["scenario"] = None
+        for key in _BUFFERS:
+            del state[key]
+        state["_panels"] = {}
         return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._make_buffers()
 
     def panel_lines(self) -> list[str]:
         """The panel's lines under its title: the herd, the controller, the robots, the world, the seed."""

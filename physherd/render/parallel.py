@@ -34,6 +34,8 @@ from .video import Packet, SegmentSpec, encode_segment
 
 #: Frames per H.264 segment (each starts with a keyframe: 4 s of video at 25 fps).
 SEGMENT_FRAMES = 100
+#: The fewest frames in a segment, but for a video's last.
+MIN_SEGMENT_FRAMES = 10
 
 __all__ = ["FramePool", "SegmentPool", "SEGMENT_FRAMES", "default_workers"]
 
@@ -103,12 +105,23 @@ class SegmentPool:
         The video's encoder settings (``VideoFile.segments``).
     frames : int, optional
         Frames per segment (default :data:`SEGMENT_FRAMES`).
+    total : int, optional
+        The frames the video will have, if known: the segments then shrink
+        towards the end (:meth:`segment_size`), so that the workers finish
+        together rather than one encoding a whole last segment alone.
     """
 
     def __init__(
-        self, drawer: FrameDrawer, workers: int, spec: SegmentSpec, frames: int | None = None
+        self,
+        drawer: FrameDrawer,
+        workers: int,
+        spec: SegmentSpec,
+        frames: int | None = None,
+        total: int | None = None,
     ) -> None:
         self.frames = SEGMENT_FRAMES if frames is None else frames
+        self.total = total
+        self.workers = workers
         self.depth = workers + 1
         self._states: list[FrameState] = []
         self._start = 0
@@ -124,10 +137,19 @@ class SegmentPool:
             The next frame, planned (:meth:`~physherd.render.frame.FrameDrawer.plan`).
         """
         self._states.append(state)
-        if len(self._states) >= self.frames:
+        if len(self._states) >= self.segment_size():
             self._flush()
         while len(self._pending) > self.depth:
             yield self._result()
+
+    def segment_size(self) -> int:
+        """Frames in the segment being gathered: ``frames``, or, with ``total`` known, the
+        frames left shared among twice as many segments as workers, if that is fewer
+        (at least :data:`MIN_SEGMENT_FRAMES`)."""
+        if self.total is None:
+            return self.frames
+        left = self.total - self._start
+        return min(self.frames, max(MIN_SEGMENT_FRAMES, -(-left // (2 * self.workers))))
 
     def drain(self) -> Iterator[tuple[list[Packet], int]]:
         """Yields the segments still to come, in order, then stops the workers."""

@@ -49,6 +49,12 @@ class VideoRenderer:
         Timing, size, trails, camera.
     sink : FrameSink
         Receives the frames (a video file, or a :class:`~physherd.render.video.FrameList`).
+    workers : int
+        Worker processes painting the frames (0: this process paints them).
+    only : set of int, optional
+        Paint and write only these frame indices (every frame is still planned).
+    total : int, optional
+        The frames the video will have, if known (it sizes the workers' last segments).
 
     Attributes
     ----------
@@ -66,6 +72,7 @@ class VideoRenderer:
         sink: FrameSink,
         workers: int = 0,
         only: set[int] | None = None,
+        total: int | None = None,
     ) -> None:
         self.settings = settings
         self.sink = sink
@@ -79,7 +86,7 @@ class VideoRenderer:
         self._pool: FramePool | None = None
         self._segments: SegmentPool | None = None
         if workers > 0 and spec is not None and only is None:
-            self._segments = SegmentPool(self.drawer, workers, spec)
+            self._segments = SegmentPool(self.drawer, workers, spec, total=total)
         elif workers > 0:
             self._pool = FramePool(self.drawer, workers, getattr(sink, "prepare", None))
 
@@ -185,6 +192,7 @@ def render_run(
             sink,
             workers=workers,
             only=only,
+            total=frame_count(float(run.t[-1]), settings.speed, settings.fps),
         )
         for k in range(len(run)):
             renderer.feed(run.instant(k))
