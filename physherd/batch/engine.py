@@ -35,7 +35,7 @@ from ..errors import ConfigError
 from ..evaders.herd import Herd
 from ..metrics import MetricsAccumulator
 from ..robots import Unicycle, initial_headings, make_robot
-from ..robots.holonomic import accelerated
+from ..robots.holonomic import accelerated, heading_of_motion
 from ..robots.unicycle import unicycle_motion
 from ..scenario import Scenario
 from ..simulation import initial_state
@@ -374,9 +374,9 @@ class BatchEngine:
         self.vx[live], self.vu[live] = vx[live], vu[live]
         self._score(live, cmd, live)
         self.x[live], self.u[live] = x_new[live], u_new[live]
-        speed = np.hypot(vu[..., 0], vu[..., 1])
-        turning = (live & ~self.unicycle)[:, None] & (speed > 1e-12)  # a unicycle keeps its own heading
-        self.heading = np.where(turning, np.arctan2(vu[..., 1], vu[..., 0]), self.heading)
+        moved, _ = heading_of_motion(vu, self.heading)
+        holonomic = live & ~self.unicycle  # a unicycle's heading is its own (set in _robots)
+        self.heading = np.where(holonomic[:, None], moved, self.heading)
         self.steps += live
         ending = live & (self.steps >= self.total_steps)
         if np.any(ending):

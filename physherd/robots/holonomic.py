@@ -20,7 +20,7 @@ from controllers.geometry import saturate
 from ..registry import register_robot
 from .base import Motion, RobotModel
 
-__all__ = ["Holonomic", "accelerated"]
+__all__ = ["Holonomic", "accelerated", "heading_of_motion", "AT_REST"]
 
 
 @register_robot("holonomic")
@@ -55,10 +55,8 @@ class Holonomic(RobotModel):
         else:
             v_new = target
             disp = self.dt * v_new
-        speed = np.sqrt(np.einsum("ij,ij->i", v_new, v_new))
         old = self._heading
-        moving = speed > 1e-12
-        self._heading = np.where(moving, np.arctan2(v_new[:, 1], v_new[:, 0]), old)
+        self._heading, speed = heading_of_motion(v_new, old)
         turn = np.angle(np.exp(1j * (self._heading - old))) / self.dt
         self._v_start, self._v = self._v, v_new
         return Motion(disp, v_new.copy(), self._heading.copy(), speed, turn)
@@ -71,6 +69,34 @@ class Holonomic(RobotModel):
     @property
     def heading(self) -> np.ndarray:
         return self._heading.copy()
+
+
+#: Below this speed [m/s] a holonomic robot is at rest and keeps its heading.
+AT_REST = 1e-12
+
+
+def heading_of_motion(v: np.ndarray, heading: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The heading of robots moving at ``v``, kept where they are at rest, and their speed.
+
+    ``psi' = atan2(v_y, v_x)`` where ``|v| > AT_REST``, else ``psi``; with
+    ``|v| = sqrt(v_x^2 + v_y^2)``.
+
+    Parameters
+    ----------
+    v : ndarray, shape (..., n, 2)
+        Velocities [m/s].
+    heading : ndarray, shape (..., n)
+        Headings now [rad].
+
+    Returns
+    -------
+    heading : ndarray, shape (..., n)
+        The new headings [rad].
+    speed : ndarray, shape (..., n)
+        ``|v|`` [m/s].
+    """
+    speed = np.sqrt(np.einsum("...i,...i->...", v, v))
+    return np.where(speed > AT_REST, np.arctan2(v[..., 1], v[..., 0]), heading), speed
 
 
 def accelerated(
