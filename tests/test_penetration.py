@@ -14,6 +14,7 @@ import pymunk.batch as pb
 import pytest
 from scipy.spatial import cKDTree
 
+from physherd.errors import PhysherdWarning
 from physherd.scenario import Scenario
 from physherd.simulation import Simulation
 from physherd.worlds.physics import PhysicsWorld
@@ -72,7 +73,8 @@ def test_penetration_statistic_equals_the_overlap_of_the_positions_after_every_s
     )
     world = _Watched(s)
     world.positions = []
-    res = Simulation(s, world=world).run()
+    with pytest.warns(PhysherdWarning, match="start outside the walled arena"):  # as meant
+        res = Simulation(s, world=world).run()
     m, p = res.metrics, s.physics
     radius = np.r_[np.full(300, p.evader_radius), np.full(6, p.herder_radius)]
     assert len(world.positions) == 1 + s.steps * p.substeps  # settled state + every sub-step
