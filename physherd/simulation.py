@@ -92,7 +92,9 @@ def initial_state(scenario: Scenario, rng: np.random.Generator) -> tuple[np.ndar
     herd : Herd
     """
     evaders, herders = initial_positions(scenario, rng)
-    return evaders, herders, build_herd(scenario.herd, rng, model_period(scenario))
+    period = model_period(scenario)
+    calls = int(round(scenario.duration / period))  # the herd's evaluations over the run
+    return evaders, herders, build_herd(scenario.herd, rng, period, calls)
 
 
 def model_period(scenario: Scenario) -> float:

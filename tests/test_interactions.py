@@ -191,3 +191,66 @@ def test_metrics_record_the_backend_that_ran(tmp_path, capsys):
 def test_scenario_round_trip_keeps_the_backend():
     s = Scenario.from_dict({"herd": {"interactions": "fmm"}})
     assert Scenario.from_dict(s.to_dict()).herd.interactions == "fmm"
+
+
+@pytest.mark.parametrize("m", [2, 7, 9, 150, 301, 1000])
+def test_pair_kernel_is_the_numpy_sum_bit_for_bit(m):
+    """The compiled kernel of the "numpy" backend: the same bytes (signed zeros too) as numpy's sum,
+    and numpy's sum is the formula (test_numpy_sum_is_the_formula)."""
+    from physherd.evaders.pairsum_kernel import pair_sums
+
+    x, g = _herd(m, m)
+    x[0] = x[1]  # coincident pair
+    g[1] = -g[1]  # a negative gain
+    if m > 3:
+        x[2] = x[3] + [4e-4, 0.0]  # clamped pair
+    want = ia.interaction_velocity(x, g, 1e-3)
+    if m == 2:  # both sums are +0: the negative gain makes evader 1's -0
+        assert np.signbit(want[1]).all() and not np.signbit(want[0]).any()
+    got = ia.repulsion_velocity(x, g, 1e-3, kernel=True)
+    assert got.tobytes() == want.tobytes() == pair_sums(x, g, 1e-3).tobytes()
+    if m <= 9:
+        np.testing.assert_allclose(got, _direct(x, g, 1e-3), rtol=1e-13, atol=1e-15)
+
+
+def test_pair_kernel_only_where_it_pays():
+    from physherd.evaders.pairsum import SYMMETRIC_MAX, kernel_pays
+
+    assert kernel_pays(300, 10_000) and kernel_pays(200, 10_000) and kernel_pays(1000, 500)
+    assert not kernel_pays(50, 10_000)  # the README's run: numba is never imported
+    assert not kernel_pays(150, 10_000)  # would save about what loading the kernel costs
+    assert not kernel_pays(300, 1_000)  # a 40 s run
+    assert not kernel_pays(SYMMETRIC_MAX + 1, 10**9)  # beyond the one-table size
+    long = Scenario().replace({"herd.count": 300, "backend": "kinematic"})  # 400 s
+    from physherd.simulation import initial_state
+
+    assert initial_state(long, np.random.default_rng(0))[2].pair_kernel
+    short = long.replace({"duration": 40.0})
+    assert not initial_state(short, np.random.default_rng(0))[2].pair_kernel
+
+
+@pytest.mark.parametrize("backend", ["kinematic", "physics"])
+def test_a_run_with_the_pair_kernel_is_the_run_without(backend, monkeypatch, tmp_path):
+    """Whole runs, every recorded array byte for byte and every metric, kernel forced on and off."""
+    from physherd.evaders import pairsum
+    from physherd.runner import run_to_folder
+
+    s = Scenario().replace(
+        {"herd.count": 160, "herd.model": "mix", "herders.count": 4, "backend": backend, "duration": 3.0}
+    )
+    from physherd.evaders import pairsum_kernel
+
+    calls = []
+    compiled = pairsum_kernel.pair_sums
+    monkeypatch.setattr(pairsum_kernel, "pair_sums", lambda *a: calls.append(1) or compiled(*a))
+    runs = []
+    for visits, name in ((0.0, "on"), (float("inf"), "off")):
+        monkeypatch.setattr(pairsum, "KERNEL_PAIR_VISITS", visits)
+        calls.clear()
+        run_to_folder(s, tmp_path / name)
+        assert len(calls) == (s.steps if name == "on" else 0)
+        data = np.load(tmp_path / name / "trajectory.npz")
+        metrics = json.loads((tmp_path / name / "metrics.json").read_text())
+        metrics.pop("wall_seconds")
+        runs.append(({k: data[k].tobytes() for k in data.files}, metrics))
+    assert runs[0] == runs[1]

@@ -33,6 +33,7 @@ from controllers.assignment import convex_hull_vertices
 
 from ..errors import ConfigError
 from ..evaders.herd import Herd
+from ..evaders.pairsum_kernel import add_interaction
 from ..metrics import MetricsAccumulator
 from ..robots import Unicycle, initial_headings, make_robot
 from ..robots.holonomic import accelerated, heading_of_motion
@@ -41,7 +42,6 @@ from ..scenario import Scenario
 from ..simulation import initial_state
 from .dynamics import free_herders, herder_term, implicit_command, regroup, saturate_batch
 from .kernels_assign import assign_batch
-from .kernels_herd import add_interaction
 from .kernels_metrics import ESCAPED, score_batch, vector_norms
 from .support import check_batch_size, unsupported
 

@@ -1,14 +1,14 @@
 """Compiled kernels of the herd's dynamics (Eqs. 3-4), batched over B herds.
 
-For herd b and evader j, with ``d_kj = x_j - x_k`` and squared distances
-clamped below by ``eps^2`` (``herd.min_distance``; Sebastián, Montijano and
-Sagüés 2022, NOTES §2), the evader-evader repulsion
-``f_j^e = g_j sum_{k != j} d_kj / |d_kj|^2`` and the speed clamp
-``sat(v) = v min(1, v_max / |v|)`` of the kinematic world.  Each sum is
-accumulated in the order numpy's ``einsum`` uses on this build, so the
-result equals :mod:`physherd.evaders.interaction`'s bit for bit.  (The
+For herd b, the herder-evader offsets ``d_ij = x_j - u_i`` with squared
+distances clamped below by ``eps^2`` (``herd.min_distance``; Sebastián,
+Montijano and Sagüés 2022, NOTES §2), the free-herder test, the speed clamp
+``sat(v) = v min(1, v_max / |v|)`` of the kinematic world, and sums in
+numpy's order (:func:`einsum_dot`, :func:`numpy_sum`), so that the results
+equal numpy's bit for bit.  The evader-evader repulsion, in the same order,
+is :mod:`physherd.evaders.pairsum_kernel` (a single run uses it too); the
 herder term, which needs ``pow`` and ``exp``, is evaluated by numpy's own
-ufuncs over the whole batch: :func:`physherd.batch.dynamics.herder_term`.)
+ufuncs over the whole batch (:func:`physherd.batch.dynamics.herder_term`).
 """
 
 from __future__ import annotations
@@ -22,8 +22,6 @@ __all__ = [
     "pair_offsets",
     "free_mask",
     "saturate_rows",
-    "add_interaction",
-    "SYMMETRIC_MAX",
     "mean_rows",
     "square_deviation",
     "INVERSE",
@@ -204,103 +202,6 @@ def saturate_rows(v, v_max, out):  # pragma: no cover - compiled
             scale = vm / speed if speed > vm else 1.0
             out[b, j, 0] = v[b, j, 0] * scale
             out[b, j, 1] = v[b, j, 1] * scale
-
-
-#: Largest herd whose inverse squared distances are kept as one (m, m) table (32 MiB).
-SYMMETRIC_MAX = 2048
-
-
-@_jit
-def _inverse_squares(xb, eps2, w):  # pragma: no cover - compiled
-    """``w[j, k] = 1 / max(|x_j - x_k|^2, eps^2)``, each pair computed once (the value is symmetric)."""
-    m = xb.shape[0]
-    for j in range(m):
-        xj = xb[j, 0]
-        yj = xb[j, 1]
-        w[j, j] = 1.0 / max(0.0, eps2)
-        for k in range(j + 1, m):
-            dx = xj - xb[k, 0]
-            dy = yj - xb[k, 1]
-            v = 1.0 / max(dx * dx + dy * dy, eps2)
-            w[j, k] = v
-            w[k, j] = v
-
-
-@_jit
-def _row_sums(xb, j, w):  # pragma: no cover - compiled
-    """``sum_k (x_j - x_k) w_k`` per axis, each in :func:`einsum_dot`'s order, the two chains together."""
-    n = xb.shape[0]
-    xj = xb[j, 0]
-    yj = xb[j, 1]
-    a0 = 0.0
-    a1 = 0.0
-    c0 = 0.0
-    c1 = 0.0
-    i = 0
-    while n - i >= 8:
-        for q in (6, 4, 2, 0):
-            a0 = (xj - xb[i + q, 0]) * w[i + q] + a0
-            a1 = (xj - xb[i + q + 1, 0]) * w[i + q + 1] + a1
-            c0 = (yj - xb[i + q, 1]) * w[i + q] + c0
-            c1 = (yj - xb[i + q + 1, 1]) * w[i + q + 1] + c1
-        i += 8
-    while i < n:
-        a0 = (xj - xb[i, 0]) * w[i] + a0
-        c0 = (yj - xb[i, 1]) * w[i] + c0
-        if i + 1 < n:
-            a1 = (xj - xb[i + 1, 0]) * w[i + 1] + a1
-            c1 = (yj - xb[i + 1, 1]) * w[i + 1] + c1
-        else:
-            a1 = 0.0 * 0.0 + a1
-            c1 = 0.0 * 0.0 + c1
-        i += 2
-    return a0 + a1, c0 + c1
-
-
-@_jit
-def add_interaction(x, gain, min_distance, out):  # pragma: no cover - compiled
-    """``out[b] += f^e(x[b])``: the evader-evader repulsion of every herd b (Eq. 3).
-
-    ``f_j^e = g_j sum_k d_kj / max(|d_kj|^2, eps^2)``, each row's sum in numpy's
-    order (:func:`einsum_dot`), so that it equals
-    :func:`physherd.evaders.interaction.interaction_velocity` bit for bit.  The
-    weights ``1 / max(|d_kj|^2, eps^2)`` are computed once per pair (exactly
-    symmetric: ``d_jk = -d_kj`` in floating point) for herds of at most
-    :data:`SYMMETRIC_MAX` evaders, once per visit above.
-
-    Parameters
-    ----------
-    x : float64 (B, m, 2)
-        Evader positions [m].
-    gain : float64 (B, m)
-        g_j = gamma theta_j [m^2/s].
-    min_distance : float64 (B,)
-        Distance clamp eps [m].
-    out : float64 (B, m, 2)
-        The herder term f^h, to which f^e is added.
-    """
-    nb, m = x.shape[0], x.shape[1]
-    symmetric = m <= SYMMETRIC_MAX
-    w = np.empty((m, m) if symmetric else (1, m))
-    for b in range(nb):
-        eps2 = min_distance[b] * min_distance[b]
-        xb = x[b]
-        if symmetric:
-            _inverse_squares(xb, eps2, w)
-        for j in range(m):
-            row = 0
-            if symmetric:
-                row = j
-            else:
-                xj = xb[j, 0]
-                yj = xb[j, 1]
-                for k in range(m):
-                    dx = xj - xb[k, 0]
-                    dy = yj - xb[k, 1]
-                    w[0, k] = 1.0 / max(dx * dx + dy * dy, eps2)
-            sx, sy = _row_sums(xb, j, w[row])
-            out[b, j, 0] += sx * gain[b, j]
-            out[b, j, 1] += sy * gain[b, j]
 
 
 @_jit

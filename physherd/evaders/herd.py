@@ -17,6 +17,7 @@ import numpy as np
 from ..registry import EVADER_MODELS, MIXES
 from .base import HerderRepulsion
 from .interaction import interaction_jacobian, repulsion_velocity, resolve_interactions
+from .pairsum import kernel_pays
 
 if TYPE_CHECKING:
     from ..scenario import HerdSpec
@@ -61,6 +62,9 @@ class Herd:
         Simulated time between two calls of :meth:`velocity` [s].
     interactions : {"numpy", "compiled", "fmm"}
         Backend of the evader-evader sum (:func:`resolve_interactions`).
+    pair_kernel : bool
+        With ``"numpy"``: its exact sum compiled, the same values
+        (:func:`physherd.evaders.pairsum.kernel_pays`).
     """
 
     model_ids: np.ndarray
@@ -71,6 +75,7 @@ class Herd:
     rng: np.random.Generator | None = None
     call_period: float = 1.0
     interactions: str = "numpy"
+    pair_kernel: bool = False
     _last: tuple[np.ndarray, np.ndarray, np.ndarray] | None = field(
         default=None, init=False, repr=False, compare=False
     )
@@ -139,7 +144,9 @@ class Herd:
 
     def interaction(self, x: np.ndarray, targets: np.ndarray | None = None) -> np.ndarray:
         """f^e: the repulsion all evaders ``x`` induce on ``targets`` [m/s]."""
-        return repulsion_velocity(x, self.gain, self.min_distance, targets, self.interactions)
+        return repulsion_velocity(
+            x, self.gain, self.min_distance, targets, self.interactions, self.pair_kernel
+        )
 
     def velocity(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """The whole herd's f(x, u) (Eq. 4), shape (m, 2), before saturation.
@@ -230,21 +237,29 @@ def _blocks(b: np.ndarray) -> np.ndarray:
     return b.transpose(0, 2, 1, 3).reshape(2 * p, 2 * q)
 
 
-def build_herd(spec: HerdSpec, rng: np.random.Generator, call_period: float = 1.0) -> Any:
+def build_herd(
+    spec: HerdSpec, rng: np.random.Generator, call_period: float = 1.0, calls: int | None = None
+) -> Any:
     """The herd of a scenario; draws mixed models and parameter spread from ``rng``.
 
-    ``call_period`` is the simulated time between two evaluations of the
-    herd's velocity by the world [s] (the noise term needs it).  A model that
-    is a whole flock rather than a per-evader repulsion (it has a ``flock``
-    method, e.g. :class:`~physherd.evaders.strombom.Strombom`) builds its
-    own herd: ``model.flock(spec, rng, call_period)``.
+    A model that is a whole flock (it has a ``flock`` method, e.g.
+    :class:`~physherd.evaders.strombom.Strombom`) builds its own herd.  Each
+    evader gets its model's parameters (``herd.<model>_<parameter>``); the
+    spread factor ``1 + spread U(-1, 1)`` multiplies each model's
+    :attr:`~HerderRepulsion.spread_parameter` and the gain g_j = gamma theta_j.
+    Draws (fixed order): the models' Bernoulli draws (mixed herds), then the spread (if > 0).
 
-    Each evader gets its model's parameters from ``spec``
-    (``herd.<model>_<parameter>``); the spread factor ``1 + spread U(-1, 1)``
-    multiplies each model's :attr:`~HerderRepulsion.spread_parameter` and the
-    evader-evader gain g_j = gamma theta_j.  Draw order (fixed, for
-    reproducibility): model Bernoulli draws (mixed herds only), then the
-    spread (only when ``spec.spread > 0``).
+    Parameters
+    ----------
+    spec : HerdSpec
+        The scenario's ``[herd]``.
+    rng : numpy.random.Generator
+        The run's generator.
+    call_period : float
+        Simulated time between two evaluations of the herd's velocity [s] (for the noise).
+    calls : int, optional
+        How many the run makes: a run long enough sums the evader pairs with the
+        compiled kernel (the same values, :func:`physherd.evaders.pairsum.kernel_pays`).
     """
     m = spec.count
     models = _models_of(spec.model)
@@ -269,6 +284,7 @@ def build_herd(spec: HerdSpec, rng: np.random.Generator, call_period: float = 1.
             rows = ids == model.model_id
             params[model.spread_parameter][rows] *= factor[rows]
     gain = spec.repulsion_gain * factor  # g_j = gamma theta_j scales with theta_j
+    interactions = resolve_interactions(spec.interactions, m)
     return Herd(
         ids,
         params,
@@ -277,7 +293,8 @@ def build_herd(spec: HerdSpec, rng: np.random.Generator, call_period: float = 1.
         spec.noise,
         rng,
         call_period,
-        resolve_interactions(spec.interactions, m),
+        interactions,
+        interactions == "numpy" and calls is not None and kernel_pays(m, calls),
     )
 
 

@@ -22,7 +22,7 @@ import numpy as np
 
 from ..errors import ConfigError
 from .base import outer
-from .pairsum import interaction_velocity
+from .pairsum import SYMMETRIC_MAX, interaction_velocity
 
 __all__ = [
     "interaction_velocity",
@@ -80,13 +80,33 @@ def repulsion_velocity(
     min_distance: float,
     targets: np.ndarray | None = None,
     backend: str = "numpy",
+    kernel: bool = False,
 ) -> np.ndarray:
     """f^e of the ``targets`` (all if omitted) by the named backend [m/s].
 
-    ``backend`` is a resolved name (:func:`resolve_interactions`): ``"numpy"``
-    is :func:`interaction_velocity`; the others are documented in their modules.
+    Parameters
+    ----------
+    x : ndarray, shape (m, 2)
+        All evader positions [m].
+    gain : ndarray, shape (m,)
+        g_j = gamma theta_j [m^2/s].
+    min_distance : float
+        Distance clamp [m].
+    targets : ndarray of int, optional
+        The evaders to evaluate; all when omitted.
+    backend : str
+        A resolved name (:func:`resolve_interactions`): ``"numpy"`` is
+        :func:`interaction_velocity`; the others are documented in their modules.
+    kernel : bool
+        With ``"numpy"``, a whole herd of at most
+        :data:`~physherd.evaders.pairsum.SYMMETRIC_MAX` evaders is summed by the
+        compiled kernel (:mod:`physherd.evaders.pairsum_kernel`: the same values).
     """
     if backend == "numpy":
+        if kernel and targets is None and len(x) <= SYMMETRIC_MAX:
+            from .pairsum_kernel import pair_sums
+
+            return pair_sums(x, gain, min_distance)
         return interaction_velocity(x, gain, min_distance, targets)
     if backend == "compiled":
         from .interaction_compiled import compiled_velocity
