@@ -12,7 +12,9 @@ nothing here is imported by ``import physherd``.
 The kernel contract
 -------------------
 Every compiled stage of a batch is a kernel in a module ``kernels_*.py`` of
-this package (``kernels_herd``: the evaders' f(x, u) and the speed clamp;
+this package (``kernels_herd``: the herder-evader offsets, the free-herder
+test and the speed clamp; the evader-evader sum, which a single run uses too,
+is :mod:`physherd.evaders.pairsum_kernel`;
 ``kernels_assign``: Eqs. 12-13; ``kernels_control``: Implicit Control and
 regrouping; ``kernels_metrics``: Eq. 14 and the task metrics).  A kernel
 
