@@ -214,7 +214,8 @@ def test_pair_kernel_is_the_numpy_sum_bit_for_bit(m):
 
 
 def test_pair_kernel_only_where_it_pays():
-    from physherd.evaders.pairsum import SYMMETRIC_MAX, kernel_pays
+    from physherd.evaders.interaction import kernel_pays
+    from physherd.evaders.pairsum import SYMMETRIC_MAX
 
     assert kernel_pays(300, 10_000) and kernel_pays(200, 10_000) and kernel_pays(1000, 500)
     assert not kernel_pays(50, 10_000)  # the README's run: numba is never imported
@@ -232,7 +233,7 @@ def test_pair_kernel_only_where_it_pays():
 @pytest.mark.parametrize("backend", ["kinematic", "physics"])
 def test_a_run_with_the_pair_kernel_is_the_run_without(backend, monkeypatch, tmp_path):
     """Whole runs, every recorded array byte for byte and every metric, kernel forced on and off."""
-    from physherd.evaders import pairsum
+    from physherd.evaders import interaction
     from physherd.runner import run_to_folder
 
     s = Scenario().replace(
@@ -245,7 +246,7 @@ def test_a_run_with_the_pair_kernel_is_the_run_without(backend, monkeypatch, tmp
     monkeypatch.setattr(pairsum_kernel, "pair_sums", lambda *a: calls.append(1) or compiled(*a))
     runs = []
     for visits, name in ((0.0, "on"), (float("inf"), "off")):
-        monkeypatch.setattr(pairsum, "KERNEL_PAIR_VISITS", visits)
+        monkeypatch.setattr(interaction, "KERNEL_PAIR_VISITS", visits)
         calls.clear()
         run_to_folder(s, tmp_path / name)
         assert len(calls) == (s.steps if name == "on" else 0)

@@ -16,8 +16,7 @@ import numpy as np
 
 from ..registry import EVADER_MODELS, MIXES
 from .base import HerderRepulsion
-from .interaction import interaction_jacobian, repulsion_velocity, resolve_interactions
-from .pairsum import kernel_pays
+from .interaction import interaction_jacobian, kernel_pays, repulsion_velocity, resolve_interactions
 
 if TYPE_CHECKING:
     from ..scenario import HerdSpec
@@ -64,7 +63,7 @@ class Herd:
         Backend of the evader-evader sum (:func:`resolve_interactions`).
     pair_kernel : bool
         With ``"numpy"``: its exact sum compiled, the same values
-        (:func:`physherd.evaders.pairsum.kernel_pays`).
+        (:func:`physherd.evaders.interaction.kernel_pays`).
     """
 
     model_ids: np.ndarray
@@ -259,7 +258,7 @@ def build_herd(
         Simulated time between two evaluations of the herd's velocity [s] (for the noise).
     calls : int, optional
         How many the run makes: a run long enough sums the evader pairs with the
-        compiled kernel (the same values, :func:`physherd.evaders.pairsum.kernel_pays`).
+        compiled kernel (the same values, :func:`physherd.evaders.interaction.kernel_pays`).
     """
     m = spec.count
     models = _models_of(spec.model)

@@ -32,12 +32,18 @@ __all__ = [
     "AUTO_FMM_MIN",
     "resolve_interactions",
     "repulsion_velocity",
+    "kernel_pays",
+    "KERNEL_PAIR_VISITS",
 ]
 
 #: Values of ``herd.interactions``.
 INTERACTION_BACKENDS = ("auto", "numpy", "compiled", "fmm")
 #: ``auto`` uses the exact numpy sum up to this many evaders (Table 2 stops at 300).
 AUTO_NUMPY_MAX = 1000
+#: Pair visits (calls x m^2) from which a run's numpy sum is compiled (:func:`kernel_pays`):
+#: the kernel saves 2.5-3.7 ns a visit (0.15 ms a call at m = 200, 0.24 ms at 300), importing
+#: numba and loading it costs about 0.6 s (1.4 s the first time, when it compiles).
+KERNEL_PAIR_VISITS = 3e8
 #: ``auto`` uses the FMM from this many evaders on (the compiled sum below): where
 #: their measured costs cross, about 0.24 ns per pair against 13 us per evader.
 AUTO_FMM_MIN = 50000
@@ -67,6 +73,24 @@ def resolve_interactions(name: str, count: int) -> str:
         package = "numba" if name == "compiled" else "pyfmmlib"
         raise ConfigError(f"herd.interactions = {name!r} needs {package}: pip install 'physherd[massive]'")
     return name
+
+
+def kernel_pays(m: int, calls: int) -> bool:
+    """Whether ``calls`` whole-herd sums of ``m`` evaders gain by the compiled kernel.
+
+    True when numba is installed, ``m`` is at most
+    :data:`~physherd.evaders.pairsum.SYMMETRIC_MAX` and the run visits at least
+    :data:`KERNEL_PAIR_VISITS` pairs (``calls m^2``): from m = 175 in a 400 s
+    run at T = 0.04 s (10,000 calls), at m = 300 from 3,400 calls.
+
+    Parameters
+    ----------
+    m : int
+        Evaders in the herd.
+    calls : int
+        Sums the run makes (the herd's evaluations).
+    """
+    return m <= SYMMETRIC_MAX and calls * m * m >= KERNEL_PAIR_VISITS and _installed("numba")
 
 
 def _installed(package: str) -> bool:

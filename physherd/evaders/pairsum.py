@@ -14,13 +14,12 @@ It is the ``"numpy"`` backend of :mod:`physherd.evaders.interaction`, and the
 compiled and FMM backends share its column layout (:func:`target_columns`).
 The same sum over a whole herd of at most :data:`SYMMETRIC_MAX` evaders,
 compiled in the same order, is :mod:`physherd.evaders.pairsum_kernel` (the
-same values, bit for bit); :func:`kernel_pays` says when a run gains by it.
+same values, bit for bit); :func:`physherd.evaders.interaction.kernel_pays`
+says when a run gains by it.
 """
 
 from __future__ import annotations
 
-import functools
-import importlib.util
 import threading
 
 import numpy as np
@@ -29,19 +28,13 @@ __all__ = [
     "DEFAULT_BLOCK_PAIRS",
     "interaction_velocity",
     "target_columns",
-    "kernel_pays",
     "SYMMETRIC_MAX",
-    "KERNEL_PAIR_VISITS",
 ]
 
 #: Pairs per block: 32768 float64 pairs are 256 KiB per scratch array.
 DEFAULT_BLOCK_PAIRS = 1 << 15
 #: Largest herd whose inverse squared distances the compiled sum keeps as one (m, m) table (32 MiB).
 SYMMETRIC_MAX = 2048
-#: Pair visits (calls x m^2) from which a run's sum is compiled: the kernel saves 2.5-3.7 ns a
-#: visit (0.15 ms a call at m = 200, 0.24 ms at 300), importing numba and loading it costs
-#: about 0.6 s (1.4 s the first time, when it compiles).
-KERNEL_PAIR_VISITS = 3e8
 
 
 def interaction_velocity(
@@ -96,28 +89,6 @@ def interaction_velocity(
         np.einsum("ij,ij->i", ddy, rr, out=out[a : a + n, 1])
     out *= g[:, None]
     return out
-
-
-def kernel_pays(m: int, calls: int) -> bool:
-    """Whether ``calls`` whole-herd sums of ``m`` evaders gain by the compiled kernel.
-
-    True when numba is installed, ``m <= SYMMETRIC_MAX`` and the run visits at
-    least :data:`KERNEL_PAIR_VISITS` pairs (``calls m^2``): from m = 175 in a
-    400 s run at T = 0.04 s (10,000 calls), at m = 300 from 3,400 calls.
-
-    Parameters
-    ----------
-    m : int
-        Evaders in the herd.
-    calls : int
-        Sums the run makes (the herd's evaluations).
-    """
-    return m <= SYMMETRIC_MAX and calls * m * m >= KERNEL_PAIR_VISITS and _numba_installed()
-
-
-@functools.cache
-def _numba_installed() -> bool:
-    return importlib.util.find_spec("numba") is not None
 
 
 def target_columns(
