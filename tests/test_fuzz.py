@@ -11,7 +11,7 @@ import zipfile
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from physherd.cli import build_parser
@@ -225,6 +225,7 @@ def _fuzz(quick_or_many):
 
     @quick_or_many
     @given(ops=OPS, member=MEMBERS, payload=st.binary(max_size=300), swap=st.booleans())
+    @example(ops=[("flip", 7214, 0)], member="t.npy", payload=b"", swap=False)  # found by the slow run
     def saved_run(tmp_path, ops, member, payload, swap):
         data = _saved_run()[0]
         _check_saved(tmp_path, _member_swaps(data, member, payload) if swap else _damaged(ops, data))
@@ -257,3 +258,27 @@ def test_fuzz_saved_run(tmp_path):
 def test_fuzz_many(which, tmp_path):
     fn = _MANY[which]
     fn(tmp_path) if which in (0, 3) else fn()
+
+
+def _npy(header: str) -> bytes:
+    """A version 1.0 .npy member with this header text (padded to 64 bytes) and 3 float64s."""
+    text = header.encode("latin1")
+    text += b" " * (-(10 + len(text) + 1) % 64) + b"\n"
+    return b"\x93NUMPY\x01\x00" + len(text).to_bytes(2, "little") + text + bytes(24)
+
+
+@pytest.mark.parametrize(
+    "header",
+    [
+        "{'descr': '<f8', 'fortran_order': False, 'shape': (3,",  # unclosed: tokenize's TokenError
+        "3\n  4\n 5",  # a dedent to no earlier indent: IndentationError
+        "{'descr': '<f8', 'fortran_order': False, 'shape': (3L,), }",  # Python 2's long: a warning
+        "(" * 150 + ")" * 150,  # nested deeper than the parser takes
+    ],
+)
+def test_a_mangled_npy_header_is_a_config_error(tmp_path, header):
+    """numpy retries a header ast refuses through tokenize, which raises (or warns) otherwise."""
+    data = _member_swaps(_saved_run()[0], "t.npy", _npy(header))
+    (tmp_path / "trajectory.npz").write_bytes(data)
+    with pytest.raises(ConfigError, match="t.npy is damaged"):
+        load_run(tmp_path)

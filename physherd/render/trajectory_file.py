@@ -39,6 +39,8 @@ files without ``evader_model_names`` hold the built-in models' fixed ids).
 
 from __future__ import annotations
 
+import tokenize
+import warnings
 import zipfile
 import zlib
 from pathlib import Path
@@ -99,19 +101,25 @@ _DAMAGED = (
     RuntimeError,
     NotImplementedError,
 )
+#: What else numpy's ``.npy`` header parser raises or warns for a mangled header: it
+#: retries a header ``ast.literal_eval`` refuses through ``tokenize`` (for Python 2
+#: files, which physherd never wrote), which raises these (or warns when it succeeds).
+_BAD_HEADER = (*_DAMAGED, SyntaxError, tokenize.TokenError, RecursionError, MemoryError, UserWarning)
 
 
 def _header(f: IO[bytes], name: str) -> tuple[tuple[int, ...], bool, np.dtype]:
     """Shape, Fortran order and dtype from a member's ``.npy`` header (nothing else is read)."""
     try:
-        version = np.lib.format.read_magic(f)
-        if version == (1, 0):
-            shape, fortran, dtype = np.lib.format.read_array_header_1_0(f)
-        elif version == (2, 0):
-            shape, fortran, dtype = np.lib.format.read_array_header_2_0(f)
-        else:
-            raise ValueError(f"unsupported .npy version {version}")
-    except _DAMAGED as exc:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", UserWarning)
+            version = np.lib.format.read_magic(f)
+            if version == (1, 0):
+                shape, fortran, dtype = np.lib.format.read_array_header_1_0(f)
+            elif version == (2, 0):
+                shape, fortran, dtype = np.lib.format.read_array_header_2_0(f)
+            else:
+                raise ValueError(f"unsupported .npy version {version}")
+    except _BAD_HEADER as exc:
         raise ConfigError(f"{name} is damaged (or its .npy header is bad): {exc}") from None
     if dtype.hasobject:
         raise ConfigError(f"{name} holds Python objects, which are not loaded")
