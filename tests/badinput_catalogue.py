@@ -308,6 +308,21 @@ def _huge_header() -> bytes:
     return _zip(members)
 
 
+def npy_with_header(header: str) -> bytes:
+    """A version 1.0 .npy member with this header text (padded to 64 bytes) and 3 float64s."""
+    text = header.encode("latin1")
+    text += b" " * (-(10 + len(text) + 1) % 64) + b"\n"
+    return b"\x93NUMPY\x01\x00" + len(text).to_bytes(2, "little") + text + bytes(24)
+
+
+def _mangled_header() -> bytes:
+    """t.npy with a header that is no Python literal (an unclosed parenthesis): numpy
+    retries it through ``tokenize``, which raises its own error."""
+    members = _members(_saved_run()[0])
+    members["t.npy"] = npy_with_header("{'descr': '<f8', 'fortran_order': False, 'shape': (3,")
+    return _zip(members)
+
+
 def _bad_deflate() -> bytes:
     data = _zip(_members(_saved_run()[0]), zipfile.ZIP_DEFLATED)
     return _flip_byte(data, "evaders.npy", 40)
@@ -1164,6 +1179,11 @@ CASES: tuple[BadInput, ...] = (
             "a saved run with one byte of evaders.npy inverted",
             lambda: _flip_byte(_saved_run()[0], "evaders.npy", 300),
         ),
+    ),
+    _run(
+        _RENDER,
+        "t.npy is damaged (or its .npy header is bad): ('EOF in multi-line statement'",
+        _saved("a saved run whose t.npy header has an unclosed parenthesis", _mangled_header),
     ),
     _run(
         _RENDER,

@@ -19,7 +19,7 @@ from physherd.commands.run import scenario_from_args
 from physherd.errors import ConfigError
 from physherd.render.instant import SavedRun, load_run
 from physherd.scenario import Scenario, load_scenario
-from tests.badinput_catalogue import _saved_run
+from tests.badinput_catalogue import _saved_run, npy_with_header
 
 QUICK = settings(
     max_examples=60,
@@ -260,13 +260,6 @@ def test_fuzz_many(which, tmp_path):
     fn(tmp_path) if which in (0, 3) else fn()
 
 
-def _npy(header: str) -> bytes:
-    """A version 1.0 .npy member with this header text (padded to 64 bytes) and 3 float64s."""
-    text = header.encode("latin1")
-    text += b" " * (-(10 + len(text) + 1) % 64) + b"\n"
-    return b"\x93NUMPY\x01\x00" + len(text).to_bytes(2, "little") + text + bytes(24)
-
-
 @pytest.mark.parametrize(
     "header",
     [
@@ -278,7 +271,7 @@ def _npy(header: str) -> bytes:
 )
 def test_a_mangled_npy_header_is_a_config_error(tmp_path, header):
     """numpy retries a header ast refuses through tokenize, which raises (or warns) otherwise."""
-    data = _member_swaps(_saved_run()[0], "t.npy", _npy(header))
+    data = _member_swaps(_saved_run()[0], "t.npy", npy_with_header(header))
     (tmp_path / "trajectory.npz").write_bytes(data)
     with pytest.raises(ConfigError, match="t.npy is damaged"):
         load_run(tmp_path)
