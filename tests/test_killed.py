@@ -33,14 +33,16 @@ def _wait(predicate, proc, timeout=60.0):
 
 
 def _open_files_under(pid, folder):
-    """The files of ``folder`` that process ``pid`` holds open (their link texts)."""
+    """The files in ``folder`` that process ``pid`` holds open (their link texts); not the
+    folder itself, which the run lists for a moment (``remove_leftovers``) before its spool."""
     out = []
+    inside = str(folder) + os.sep
     for fd in Path(f"/proc/{pid}/fd").iterdir():
         try:
             target = os.readlink(fd)
         except OSError:
             continue
-        if target.startswith(str(folder)):
+        if target.startswith(inside):
             out.append(target)
     return out
 
