@@ -5,10 +5,10 @@ NOTES §2) with ``d_kj = x_j - x_k``, for B herds at once: each row's sum is
 accumulated in the order numpy's ``einsum`` uses on this build
 (:func:`physherd.batch.kernels_herd.einsum_dot`), so the values are those of
 :func:`physherd.evaders.pairsum.interaction_velocity`'s numpy sum, bit for bit
-(tests/test_batch.py, tests/test_pairsum.py).  The batched engine adds it to
-its herder term (:func:`add_interaction`); a single run's ``"numpy"`` backend
-takes it for mid-size herds once a process has made enough calls
-(:func:`physherd.evaders.pairsum.interaction_velocity`).
+(tests/test_interactions.py, tests/test_batch.py).  The batched engine adds it
+to its herder term (:func:`add_interaction`); a single run's ``"numpy"``
+backend takes it (:func:`pair_sums`) when the run is long enough for it to pay
+(:func:`physherd.evaders.interaction.kernel_pays`).
 """
 
 from __future__ import annotations
@@ -41,7 +41,8 @@ def _inverse_squares(xb, eps2, w):  # pragma: no cover - compiled
 
 @_jit
 def _row_sums(xb, j, w):  # pragma: no cover - compiled
-    """``sum_k (x_j - x_k) w_k`` per axis, each in :func:`einsum_dot`'s order, the two chains together."""
+    """``sum_k (x_j - x_k) w_k`` per axis, each in numpy's einsum order
+    (:func:`physherd.batch.kernels_herd.einsum_dot`), the two chains together."""
     n = xb.shape[0]
     xj = xb[j, 0]
     yj = xb[j, 1]
